@@ -1,0 +1,32 @@
+#include "plants/stage.hpp"
+
+namespace pdilc {
+
+void Friction::validate(const std::string& where) const {
+  require_finite(coulomb, where + ".coulomb");
+  require_finite(viscous, where + ".viscous");
+  require(coulomb >= 0.0, where, ".coulomb = ", coulomb, ": expected >= 0");
+  require(viscous >= 0.0, where, ".viscous = ", viscous, ": expected >= 0");
+  require(std::isfinite(smoothing_velocity) && smoothing_velocity > 0.0, where,
+          ".smoothing_velocity = ", smoothing_velocity, ": expected > 0 [µm/s]");
+}
+
+void AxisModel::validate(const std::string& where) const {
+  TransferFunction tf = plant;
+  tf.validate(where);
+  require(delay_samples >= 0, where, ".delay_samples = ", delay_samples, ": expected >= 0");
+  if (u_limit)
+    require(std::isfinite(*u_limit) && *u_limit > 0.0, where, ".u_limit = ", *u_limit,
+            ": expected > 0 [input units]");
+  friction.validate(where + ".friction");
+  feedback.validate(where + ".feedback");
+  learning.validate(where + ".learning");
+}
+
+void Stage::validate() const {
+  require(std::isfinite(ts_s) && ts_s > 0.0, "ts_s = ", ts_s, ": expected a sample period > 0 [s]");
+  x.validate("x");
+  y.validate("y");
+}
+
+}  // namespace pdilc

@@ -1,0 +1,159 @@
+#include "plants/stage_file.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "pdilc/error.hpp"
+
+namespace pdilc {
+namespace {
+
+PidGains pid_from(const TomlTable& t) {
+  t.allow_only({"kp", "ki", "kd"});
+  PidGains g;
+  g.kp = t.number_or("kp", 0.0);
+  g.ki = t.number_or("ki", 0.0);
+  g.kd = t.number_or("kd", 0.0);
+  return g;
+}
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << std::setprecision(17) << v;
+  std::string s = os.str();
+  // TOML needs a float to look like one.
+  if (s.find_first_of(".eE") == std::string::npos && s.find("inf") == std::string::npos &&
+      s.find("nan") == std::string::npos)
+    s += ".0";
+  return s;
+}
+
+std::string fmt_list(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v[i]);
+  return s + "]";
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+AxisModel axis_from_toml(const TomlTable& t, double ts_s) {
+  t.allow_only({"num", "den", "delay_samples", "delay_s", "u_limit", "feedback", "learning",
+                "friction", "offset", "identified"});
+  AxisModel a;
+  a.plant.num = t.numbers("num");
+  a.plant.den = t.numbers("den");
+  try {
+    a.plant.validate(t.field("plant"));
+  } catch (const Error& e) {
+    t.fail_at("num", e.what());
+  }
+  if (t.has("delay_samples") && t.has("delay_s"))
+    t.fail_at("delay_s", "give delay_samples or delay_s, not both");
+  const long d = t.integer_or("delay_samples", 0);
+  if (d < 0) t.fail_at("delay_samples", "expected an integer >= 0");
+  a.delay_samples = static_cast<int>(d);
+  if (t.has("delay_s")) {
+    const double ds = t.number("delay_s");
+    const double samples = ds / ts_s;
+    if (ds < 0.0 || std::abs(samples - std::round(samples)) > 1e-6)
+      t.fail_at("delay_s", "= " + fmt(ds) + ": expected a whole number of samples >= 0 (ts_s = " +
+                               fmt(ts_s) + ")");
+    a.delay_samples = static_cast<int>(std::lround(samples));
+  }
+  if (t.has("u_limit")) {
+    const double ul = t.number("u_limit");
+    if (!(ul > 0.0)) t.fail_at("u_limit", "expected > 0 [input units]");
+    a.u_limit = ul;
+  }
+  if (auto f = t.optional_table("feedback")) a.feedback = pid_from(*f);
+  if (auto f = t.optional_table("learning")) a.learning = pid_from(*f);
+  if (auto f = t.optional_table("friction")) {
+    f->allow_only({"coulomb", "viscous", "smoothing_velocity"});
+    a.friction.coulomb = f->number_or("coulomb", 0.0);
+    a.friction.viscous = f->number_or("viscous", 0.0);
+    a.friction.smoothing_velocity = f->number_or("smoothing_velocity", 1.0);
+    if (a.friction.coulomb < 0.0) f->fail_at("coulomb", "expected >= 0 [input units]");
+    if (a.friction.viscous < 0.0) f->fail_at("viscous", "expected >= 0");
+    if (!(a.friction.smoothing_velocity > 0.0)) f->fail_at("smoothing_velocity", "expected > 0 [µm/s]");
+  }
+  // `offset` and `identified` are informational entries written by `pdilc identify`.
+  if (t.has("offset")) (void)t.number("offset");
+  if (auto id = t.optional_table("identified")) (void)id;
+  return a;
+}
+
+Stage stage_from_toml(const TomlValue& doc) {
+  TomlTable root(doc, "");
+  root.allow_only({"name", "description", "ts_s", "x", "y"});
+  Stage s;
+  s.name = root.string_or("name", "stage");
+  s.description = root.string_or("description", "");
+  s.ts_s = root.number("ts_s");
+  if (!(s.ts_s > 0.0)) root.fail_at("ts_s", "= " + fmt(s.ts_s) + ": expected a sample period > 0 [s]");
+  s.x = axis_from_toml(root.table("x"), s.ts_s);
+  s.y = axis_from_toml(root.table("y"), s.ts_s);
+  try {
+    s.validate();
+  } catch (const Error& e) {
+    fail(toml_where(doc), ": ", e.what());
+  }
+  return s;
+}
+
+Stage parse_stage_toml(const std::string& text, const std::string& name) {
+  return stage_from_toml(parse_toml_text(text, name));
+}
+
+Stage load_stage_file(const std::string& path) { return stage_from_toml(parse_toml_file(path)); }
+
+const Stage& builtin_paper_stage() {
+  static const Stage stage = parse_stage_toml(builtin_paper_stage_toml(), "plants/paper_stage.toml");
+  return stage;
+}
+
+Stage load_stage(const std::string& path_or_builtin) {
+  if (path_or_builtin.empty() || path_or_builtin == "paper") return builtin_paper_stage();
+  return load_stage_file(path_or_builtin);
+}
+
+std::string axis_to_toml(const AxisModel& a, const std::string& name) {
+  const std::string prefix = name.empty() ? "" : name + ".";
+  std::ostringstream os;
+  if (!name.empty()) os << "[" << name << "]\n";
+  os << "num = " << fmt_list(a.plant.num) << "\n";
+  os << "den = " << fmt_list(a.plant.den) << "\n";
+  os << "delay_samples = " << a.delay_samples << "\n";
+  if (a.u_limit) os << "u_limit = " << fmt(*a.u_limit) << "\n";
+  const auto pid = [&](const char* table, const PidGains& g) {
+    os << "\n[" << prefix << table << "]\n"
+       << "kp = " << fmt(g.kp) << "\nki = " << fmt(g.ki) << "\nkd = " << fmt(g.kd) << "\n";
+  };
+  pid("feedback", a.feedback);
+  pid("learning", a.learning);
+  os << "\n[" << prefix << "friction]\ncoulomb = " << fmt(a.friction.coulomb)
+     << "\nviscous = " << fmt(a.friction.viscous)
+     << "\nsmoothing_velocity = " << fmt(a.friction.smoothing_velocity) << "\n";
+  return os.str();
+}
+
+std::string stage_to_toml(const Stage& s) {
+  std::ostringstream os;
+  os << "# pdilc stage file (units: position [µm], time [s], plant input [input units])\n";
+  os << "name = " << quoted(s.name) << "\n";
+  os << "description = " << quoted(s.description) << "\n";
+  os << "ts_s = " << fmt(s.ts_s) << "\n\n";
+  os << axis_to_toml(s.x, "x") << "\n" << axis_to_toml(s.y, "y");
+  return os.str();
+}
+
+}  // namespace pdilc

@@ -1,0 +1,29 @@
+#pragma once
+// Stage files (TOML). plants/paper_stage.toml is the reference; users copy it for their stages.
+#include <string>
+
+#include "pdilc/toml_fields.hpp"
+#include "plants/stage.hpp"
+
+namespace pdilc {
+
+// Loads and validates a stage file; any problem throws pdilc::Error "FILE:LINE: field: ...".
+Stage load_stage_file(const std::string& path);
+Stage parse_stage_toml(const std::string& text, const std::string& name);
+Stage stage_from_toml(const TomlValue& doc);
+
+// One axis table ([x] or [y], or the root of an axis file written by `pdilc identify`).
+AxisModel axis_from_toml(const TomlTable& t, double ts_s);
+
+// The paper's stage (eq. (25), Ts = 1 ms, Table 1), compiled in from plants/paper_stage.toml.
+const Stage& builtin_paper_stage();
+const std::string& builtin_paper_stage_toml();
+
+// `--stage` argument: "paper" (or empty) selects the built-in stage, anything else is a path.
+Stage load_stage(const std::string& path_or_builtin);
+
+// TOML text of a stage, readable by load_stage_file (round trip).
+std::string stage_to_toml(const Stage& stage);
+std::string axis_to_toml(const AxisModel& axis, const std::string& table_name);
+
+}  // namespace pdilc

@@ -1,0 +1,14 @@
+#pragma once
+// Nothing is half-written: every output file is written to a temporary file beside it and then
+// renamed over the target, so a reader sees the old file or the whole new one.
+#include <string>
+
+namespace pdilc {
+
+void write_file_atomic(const std::string& path, const std::string& content);
+// Creates a directory (and its parents); throws naming the path on failure.
+void make_directories(const std::string& path);
+// Reads a whole file; throws "PATH: cannot open file" if it cannot.
+std::string read_file(const std::string& path);
+
+}  // namespace pdilc

@@ -1,0 +1,132 @@
+#include "pdilc/closed_loop.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <sstream>
+
+namespace pdilc {
+namespace {
+
+// Fixed-size ZOH stepper: the compiler unrolls the N x N update; this is the hot loop of every
+// simulation, learning iteration and tuner evaluation.
+template <int N>
+struct FixedZoh {
+  Eigen::Matrix<double, N, N> Ad;
+  Eigen::Matrix<double, N, 1> Bd;
+  Eigen::Matrix<double, 1, N> C;
+  Eigen::Matrix<double, N, 1> x = Eigen::Matrix<double, N, 1>::Zero();
+  double D;
+  explicit FixedZoh(const DiscreteStateSpace& p) : Ad(p.Ad), Bd(p.Bd), C(p.C), D(p.D) {}
+  double output() const { return C * x; }
+  double feedthrough() const { return D; }
+  void step(double u) { x = Ad * x + Bd * u; }
+};
+
+struct DynamicZoh {
+  const DiscreteStateSpace& p;
+  Eigen::VectorXd x, tmp;
+  explicit DynamicZoh(const DiscreteStateSpace& plant)
+      : p(plant), x(Eigen::VectorXd::Zero(plant.order())), tmp(plant.order()) {}
+  double output() const { return p.C * x; }
+  double feedthrough() const { return p.D; }
+  void step(double u) {
+    tmp.noalias() = p.Ad * x;
+    x = tmp + p.Bd * u;
+  }
+};
+
+template <int N>
+void run_fixed(const AxisLoop& l, const double* r, const double* uff, std::size_t n, double* y,
+               double* u) {
+  FixedZoh<N> plant(l.plant);
+  run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u);
+}
+
+}  // namespace
+
+AxisLoop AxisLoop::from_axis(const AxisModel& axis, double ts_s, const std::string& name) {
+  axis.validate(name);
+  require(axis.is_linear(), name,
+          ": the exact (ZOH) integrator is for linear plants; this axis has ",
+          axis.u_limit ? "actuator saturation (u_limit)" : "friction",
+          ": use --integrator cvode");
+  AxisLoop l;
+  l.plant = discretize_zoh(to_state_space(axis.plant), ts_s);
+  l.pid = axis.feedback;
+  l.coeffs = PidCoefficients::from(axis.feedback, ts_s);
+  l.delay_samples = axis.delay_samples;
+  return l;
+}
+
+AxisLoop AxisLoop::with_pid(const PidGains& g) const {
+  AxisLoop l = *this;
+  l.pid = g;
+  l.coeffs = PidCoefficients::from(g, plant.ts_s);
+  return l;
+}
+
+void simulate_exact(const AxisLoop& l, const double* r, const double* uff, std::size_t n,
+                    double* y, double* u) {
+  switch (l.plant.order()) {
+    case 1: return run_fixed<1>(l, r, uff, n, y, u);
+    case 2: return run_fixed<2>(l, r, uff, n, y, u);
+    case 3: return run_fixed<3>(l, r, uff, n, y, u);
+    case 4: return run_fixed<4>(l, r, uff, n, y, u);
+    default: {
+      DynamicZoh plant(l.plant);
+      run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u);
+    }
+  }
+}
+
+std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& l) {
+  // State xi = [x (n); S(k-1); e(k-1); u_p(k-1); u(k-1), ..., u(k-d)]; one step of the
+  // unforced loop (r = 0, u_ff = 0) is linear in xi, so its matrix is built column by column.
+  const int n = l.plant.order(), d = l.delay_samples;
+  const int dim = n + 3 + d;
+  const auto step = [&](const Eigen::VectorXd& xi) {
+    Eigen::VectorXd next = Eigen::VectorXd::Zero(dim);
+    const Eigen::VectorXd x = xi.head(n);
+    const double y = l.plant.C * x + l.plant.D * xi(n + 2);
+    const double e = -y;
+    const double S = xi(n) + e;
+    const double u = l.coeffs.ce * e + l.coeffs.cs * S + l.coeffs.cp * xi(n + 1);
+    const double up = d == 0 ? u : xi(n + 3 + d - 1);
+    next.head(n) = l.plant.Ad * x + l.plant.Bd * up;
+    next(n) = S;
+    next(n + 1) = e;
+    next(n + 2) = up;
+    if (d > 0) {
+      next(n + 3) = u;
+      for (int i = 1; i < d; ++i) next(n + 3 + i) = xi(n + 3 + i - 1);
+    }
+    return next;
+  };
+  Eigen::MatrixXd A(dim, dim);
+  for (int j = 0; j < dim; ++j) A.col(j) = step(Eigen::VectorXd::Unit(dim, j));
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  std::vector<std::complex<double>> poles;
+  for (int i = 0; i < dim; ++i) poles.push_back(es.eigenvalues()(i));
+  return poles;
+}
+
+StabilityReport check_stability(const AxisLoop& loop) {
+  StabilityReport rep;
+  rep.poles_z = closed_loop_poles(loop);
+  for (const auto& p : rep.poles_z) rep.max_pole_modulus = std::max(rep.max_pole_modulus, std::abs(p));
+  rep.stable = rep.max_pole_modulus < 1.0;
+  return rep;
+}
+
+std::string StabilityReport::summary() const {
+  std::ostringstream os;
+  os.precision(8);
+  if (stable) {
+    os << "stable (largest closed-loop pole |z| = " << max_pole_modulus << ")";
+  } else {
+    os << "unstable closed loop: largest pole |z| = " << max_pole_modulus << "; poles z = "
+       << format_complex_list(poles_z);
+  }
+  return os.str();
+}
+
+}  // namespace pdilc

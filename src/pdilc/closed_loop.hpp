@@ -1,0 +1,42 @@
+#pragma once
+// One axis' feedback loop on the exact path: the ZOH-discretised plant under the PID of
+// pdilc/loop.hpp. Immutable; simulations with different references run side by side.
+#include <complex>
+#include <vector>
+
+#include "pdilc/loop.hpp"
+#include "plants/stage.hpp"
+#include "plants/zoh.hpp"
+
+namespace pdilc {
+
+struct AxisLoop {
+  DiscreteStateSpace plant;
+  PidGains pid;
+  PidCoefficients coeffs;
+  int delay_samples = 0;
+
+  // Discretises the axis' plant. Throws if the axis is not linear (the exact path cannot
+  // integrate saturation or friction: use the CVODE integrator).
+  static AxisLoop from_axis(const AxisModel& axis, double ts_s, const std::string& name);
+  // Same loop with other feedback gains (the tuner's inner loop: no re-discretisation).
+  AxisLoop with_pid(const PidGains& g) const;
+};
+
+// Exact simulation of n samples (see run_loop for the arguments).
+void simulate_exact(const AxisLoop& loop, const double* r, const double* uff, std::size_t n,
+                    double* y, double* u);
+
+// Closed-loop discrete-time poles: eigenvalues of the loop's state-transition matrix over the
+// state [x; S; e(k-1); u_p(k-1); u(k-1..k-d)].
+std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& loop);
+
+struct StabilityReport {
+  bool stable = false;
+  double max_pole_modulus = 0.0;
+  std::vector<std::complex<double>> poles_z;  // discrete poles
+  std::string summary() const;                // "stable (max |z| = 0.9991)" or the poles
+};
+StabilityReport check_stability(const AxisLoop& loop);
+
+}  // namespace pdilc

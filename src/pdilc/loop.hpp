@@ -1,0 +1,63 @@
+#pragma once
+// The sampled feedback loop, written once for every plant integrator (README, "Loop semantics"):
+//   y(k) = C x_k + D u_p(k-1)            output sampled just before the new input is applied
+//   e(k) = r(k) - y(k)
+//   u(k) = Kp e(k) + Ki Ts sum_{i<=k} e(i) + Kd (e(k) - e(k-1))/Ts + u_ff(k)
+//   u_p(k) = u(k - d)                     whole-sample input delay d (u(<0) = 0)
+//   x_{k+1} = plant step over [kTs, (k+1)Ts) with u_p(k) held
+// with x_0 = 0, u(-1) = 0, e(-1) = 0.
+#include <cstddef>
+#include <vector>
+
+#include "pdilc/pid.hpp"
+
+namespace pdilc {
+
+// PID written as u = ce e(k) + cs S(k) + cp e(k-1) + u_ff, S(k) = sum_{i<=k} e(i).
+struct PidCoefficients {
+  double ce = 0.0, cs = 0.0, cp = 0.0;
+  static PidCoefficients from(const PidGains& g, double ts_s) {
+    return {g.kp + g.kd / ts_s, g.ki * ts_s, -g.kd / ts_s};
+  }
+};
+
+// Plant concept: `double output() const` (C x), `void step(double u_p)`, `double feedthrough()`.
+// r: what the PID compares with [µm]; uff: added to the PID output (nullptr: none);
+// y [µm] and u [input units] receive n samples each.
+template <class Plant>
+void run_loop(Plant& plant, const PidCoefficients& c, int delay, const double* r,
+              const double* uff, std::size_t n, double* y, double* u) {
+  const double D = plant.feedthrough();
+  double sum_e = 0.0, e_prev = 0.0, up_prev = 0.0;
+  if (delay == 0) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const double yk = plant.output() + D * up_prev;
+      const double e = r[k] - yk;
+      sum_e += e;
+      double uk = c.ce * e + c.cs * sum_e + c.cp * e_prev;
+      if (uff) uk += uff[k];
+      y[k] = yk;
+      u[k] = uk;
+      e_prev = e;
+      plant.step(uk);
+      up_prev = uk;
+    }
+    return;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const double yk = plant.output() + D * up_prev;
+    const double e = r[k] - yk;
+    sum_e += e;
+    double uk = c.ce * e + c.cs * sum_e + c.cp * e_prev;
+    if (uff) uk += uff[k];
+    y[k] = yk;
+    u[k] = uk;
+    e_prev = e;
+    // u was written for samples < k; u(k - d) is already in the output array.
+    const double up = k >= static_cast<std::size_t>(delay) ? u[k - static_cast<std::size_t>(delay)] : 0.0;
+    plant.step(up);
+    up_prev = up;
+  }
+}
+
+}  // namespace pdilc

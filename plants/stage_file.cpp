@@ -66,8 +66,8 @@ AxisModel axis_from_toml(const TomlTable& t, double ts_s) {
     const double ds = t.number("delay_s");
     const double samples = ds / ts_s;
     if (ds < 0.0 || std::abs(samples - std::round(samples)) > 1e-6)
-      t.fail_at("delay_s", "= " + fmt(ds) + ": expected a whole number of samples >= 0 (ts_s = " +
-                               fmt(ts_s) + ")");
+      t.fail_at("delay_s", "expected a whole number of samples >= 0 (ts_s = " + fmt(ts_s) +
+                               "), got " + fmt(ds) + " s");
     a.delay_samples = static_cast<int>(std::lround(samples));
   }
   if (t.has("u_limit")) {
@@ -99,7 +99,7 @@ Stage stage_from_toml(const TomlValue& doc) {
   s.name = root.string_or("name", "stage");
   s.description = root.string_or("description", "");
   s.ts_s = root.number("ts_s");
-  if (!(s.ts_s > 0.0)) root.fail_at("ts_s", "= " + fmt(s.ts_s) + ": expected a sample period > 0 [s]");
+  if (!(s.ts_s > 0.0)) root.fail_at("ts_s", "expected a sample period > 0 [s], got " + fmt(s.ts_s));
   s.x = axis_from_toml(root.table("x"), s.ts_s);
   s.y = axis_from_toml(root.table("y"), s.ts_s);
   try {

@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   CLI::App app{"pdilc: PID + time- and position-domain iterative learning control for multi-axis stages"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "pdilc 0.1.0");
+  add_simulate_command(app);
+  add_demo_command(app);
+  add_reproduce_command(app);
   // SUBCOMMANDS
   try {
     app.parse(argc, argv);

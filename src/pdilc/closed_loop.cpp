@@ -81,31 +81,48 @@ void simulate_exact(const AxisLoop& l, const double* r, const double* uff, std::
 std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& l) {
   // State xi = [x (n); S(k-1); e(k-1); u_p(k-1); u(k-1), ..., u(k-d)]; one step of the
   // unforced loop (r = 0, u_ff = 0) is linear in xi, so its matrix is built column by column.
+  // Without integral action (Ki = 0) the sum S feeds nothing back: it is left out, or its
+  // unobservable mode at z = 1 would be reported as an unstable pole.
   const int n = l.plant.order(), d = l.delay_samples;
+  const bool integral = l.coeffs.cs != 0.0;
+  const int iS = n, ie = n + 1, iu = n + 2, ib = n + 3;
   const int dim = n + 3 + d;
   const auto step = [&](const Eigen::VectorXd& xi) {
     Eigen::VectorXd next = Eigen::VectorXd::Zero(dim);
     const Eigen::VectorXd x = xi.head(n);
-    const double y = l.plant.C * x + l.plant.D * xi(n + 2);
+    const double y = l.plant.C * x + l.plant.D * xi(iu);
     const double e = -y;
-    const double S = xi(n) + e;
-    const double u = l.coeffs.ce * e + l.coeffs.cs * S + l.coeffs.cp * xi(n + 1);
-    const double up = d == 0 ? u : xi(n + 3 + d - 1);
+    const double S = integral ? xi(iS) + e : 0.0;
+    const double u = l.coeffs.ce * e + l.coeffs.cs * S + l.coeffs.cp * xi(ie);
+    const double up = d == 0 ? u : xi(ib + d - 1);
     next.head(n) = l.plant.Ad * x + l.plant.Bd * up;
-    next(n) = S;
-    next(n + 1) = e;
-    next(n + 2) = up;
+    next(iS) = S;
+    next(ie) = e;
+    next(iu) = up;
     if (d > 0) {
-      next(n + 3) = u;
-      for (int i = 1; i < d; ++i) next(n + 3 + i) = xi(n + 3 + i - 1);
+      next(ib) = u;
+      for (int i = 1; i < d; ++i) next(ib + i) = xi(ib + i - 1);
     }
     return next;
   };
   Eigen::MatrixXd A(dim, dim);
   for (int j = 0; j < dim; ++j) A.col(j) = step(Eigen::VectorXd::Unit(dim, j));
+  if (!integral) {
+    // Drop row and column iS (all zero).
+    Eigen::MatrixXd B(dim - 1, dim - 1);
+    for (int i = 0, bi = 0; i < dim; ++i) {
+      if (i == iS) continue;
+      for (int j = 0, bj = 0; j < dim; ++j) {
+        if (j == iS) continue;
+        B(bi, bj++) = A(i, j);
+      }
+      ++bi;
+    }
+    A = B;
+  }
   Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
   std::vector<std::complex<double>> poles;
-  for (int i = 0; i < dim; ++i) poles.push_back(es.eigenvalues()(i));
+  for (int i = 0; i < A.rows(); ++i) poles.push_back(es.eigenvalues()(i));
   return poles;
 }
 

@@ -1,0 +1,97 @@
+// Calibrates the built-in trajectories' dimensions against the paper's feedback-only rows
+// (docs/trajectories.md). The paper gives no dimensions; with the loop linear, the x error
+// scales with the master travel L and the y error with the slave height H at a fixed timing,
+// so for a timing (move duration, ramp time, dwell) L and H follow from the x and y targets
+// exactly, and the move duration is then solved (bisection) so that the exact contour error
+// matches too. Prints the specs that src/pdilc/trajectory.cpp's defaults were set from.
+//
+//   build/example_calibrate_trajectories            (both scenarios)
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "pdilc/paper_results.hpp"
+#include "pdilc/trial.hpp"
+#include "plants/stage_file.hpp"
+
+using namespace pdilc;
+
+namespace {
+
+struct Errors {
+  double x, y, c;
+};
+
+Errors fb_errors(const Stage& st, const Trajectory& tr) {
+  const TrialRunner runner(st, tr, Integrator::exact);
+  TrialTrace t;
+  runner.run(nullptr, nullptr, Architecture::parallel, t);
+  return {t.rms_x, t.rms_y, t.rms_contour};
+}
+
+// Builds the scenario for move duration T with L, H scaled to hit the x and y targets.
+struct Calibrated {
+  MotionProfile m;
+  double height = 0.0;
+  Errors e{};
+};
+
+Calibrated scaled(const Stage& st, bool triangle, double T, double ramp, double dwell, double round_frac,
+                  const paper::RmsRow& target) {
+  Calibrated c;
+  c.m.dwell_s = dwell;
+  c.m.accel_time_s = ramp;
+  double L = 100.0, H = 50.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    c.m.length_um = L;
+    c.m.speed_um_s = L / (T - ramp);
+    const Trajectory tr = triangle ? make_triangle(st.ts_s, {c.m, H, round_frac * L})
+                                   : make_parabola(st.ts_s, {c.m, H});
+    c.e = fb_errors(st, tr);
+    c.height = H;
+    if (pass == 0) {
+      L *= target.x / c.e.x;
+      H *= target.y / c.e.y;
+    }
+  }
+  return c;
+}
+
+void calibrate(const Stage& st, bool triangle, double ramp, double dwell, const paper::RmsRow& target) {
+  const double round_frac = 0.05;
+  const auto contour_gap = [&](double T) { return scaled(st, triangle, T, ramp, dwell, round_frac, target).e.c - target.contour; };
+  // Scan move durations for a sign change, then bisect.
+  double lo = 0.0, hi = 0.0, prev_T = 0.0, prev_g = 0.0;
+  bool found = false;
+  for (double T = 1.0; T <= 12.0 && !found; T += 0.5) {
+    const double g = contour_gap(T);
+    std::printf("  %s: move %.1f s -> contour gap %+.3f µm\n", triangle ? "triangle" : "parabola", T, g);
+    if (prev_T > 0.0 && (g > 0) != (prev_g > 0)) lo = prev_T, hi = T, found = true;
+    prev_T = T, prev_g = g;
+  }
+  if (!found) {
+    std::printf("  no move duration in [1, 12] s matches the contour target with ramp %.2f s, dwell %.2f s\n", ramp, dwell);
+    return;
+  }
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if ((contour_gap(mid) > 0) == (contour_gap(lo) > 0)) lo = mid;
+    else hi = mid;
+  }
+  const auto c = scaled(st, triangle, 0.5 * (lo + hi), ramp, dwell, round_frac, target);
+  std::printf("%s: length %.4f µm, height %.4f µm, speed %.4f µm/s, ramp %.3f s, dwell %.3f s%s\n",
+              triangle ? "triangle" : "parabola", c.m.length_um, c.height, c.m.speed_um_s, ramp, dwell,
+              triangle ? ", apex rounding 5% of the length" : "");
+  std::printf("  -> RMS x %.3f (paper %.2f), y %.3f (%.2f), contour %.3f (%.2f) µm\n", c.e.x, target.x, c.e.y,
+              target.y, c.e.c, target.contour);
+}
+
+}  // namespace
+
+int main() {
+  const Stage& st = builtin_paper_stage();
+  calibrate(st, true, 0.2, 0.5, paper::kTriangleSimFb);
+  calibrate(st, false, 0.2, 0.5, paper::kParabolaExpFb);
+  calibrate(st, false, 0.2, 0.2, paper::kParabolaExpFb);
+  return 0;
+}

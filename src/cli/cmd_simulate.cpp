@@ -1,0 +1,55 @@
+// `pdilc simulate`: feedback only, or a learning controller over iterations, on one scenario.
+#include <cstdio>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "cli/scenario_options.hpp"
+#include "pdilc/atomic_file.hpp"
+#include "pdilc/csv.hpp"
+#include "pdilc/json_util.hpp"
+#include "pdilc/learning_run.hpp"
+#include "pdilc/trial_output.hpp"
+
+namespace pdilc::cli {
+
+void add_simulate_command(CLI::App& app) {
+  auto* sub = app.add_subcommand("simulate", "simulate the stage on a trajectory (feedback, TDILC or PDILC)");
+  struct Opts {
+    ScenarioOptions scenario;
+    LearningOptions learning;
+    std::string out;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  o->scenario.add_to(sub);
+  o->learning.add_to(sub);
+  sub->add_option("--out", o->out, "directory for CSV time series (first and last trial), history and learned tables");
+  sub->add_flag("--json", o->json, "print a JSON document on stdout");
+  on_run(sub, [o]() {
+    const Stage stage = o->scenario.load_stage();
+    const Trajectory tr = o->scenario.load_trajectory(stage);
+    const LearningSettings settings = o->learning.settings();
+    const LearningSetup setup = resolve_learning(stage, tr, settings);
+    const TrialRunner runner(stage, tr, o->scenario.parsed_integrator());
+    const LearningRun run = run_learning(runner, setup);
+    const ContourErrors estimators = runner.contour().all(run.last.x.y.data(), run.last.y.y.data());
+    if (!o->out.empty()) write_run_outputs(o->out, stage, tr, setup, run);
+    if (o->json) {
+      nlohmann::json j = run_to_json(stage, tr, setup, run, estimators.rms());
+      j["integrator"] = o->scenario.integrator;
+      require_finite_json(j);
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << "stage " << stage.name << " (" << stage.description << "), integrator "
+                << o->scenario.integrator << "\ntrajectory " << tr.name << ": " << tr.description
+                << "\ncontroller " << setup.describe() << "\n\n"
+                << format_history_table(run) << "\n"
+                << format_estimators(estimators.rms()) << "\n";
+      if (run.status != RunStatus::completed) std::cout << run.message << "\n";
+      if (!o->out.empty()) std::cout << "wrote " << o->out << "/\n";
+    }
+    return run.status == RunStatus::completed ? 0 : 4;
+  });
+}
+
+}  // namespace pdilc::cli

@@ -1,0 +1,89 @@
+#include "cli/scenario_options.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "pdilc/error.hpp"
+#include "pdilc/toml_fields.hpp"
+#include "plants/stage_file.hpp"
+
+namespace pdilc::cli {
+
+void ScenarioOptions::add_to(CLI::App* app, bool with_integrator) {
+  app->add_option("--stage", stage, "stage file (TOML), or 'paper' for the built-in stage of eq. (25)")
+      ->capture_default_str();
+  app->add_option("--trajectory", trajectory, "triangle | parabola | FILE.csv (header t,x,y; s, µm, µm)")
+      ->capture_default_str();
+  app->add_option("--axis-x", axis_x, "axis file (e.g. from `pdilc identify --out`) replacing x's plant");
+  app->add_option("--axis-y", axis_y, "axis file replacing y's plant");
+  if (with_integrator)
+    app->add_option("--integrator", integrator, "exact (ZOH, linear plants) | cvode (SUNDIALS, any plant)")
+        ->capture_default_str();
+}
+
+Stage ScenarioOptions::load_stage() const {
+  Stage s = pdilc::load_stage(stage);
+  const auto replace = [&](AxisModel& axis, const std::string& file) {
+    if (file.empty()) return;
+    const AxisModel a = axis_from_toml(TomlTable(parse_toml_file(file), ""), s.ts_s);
+    axis.plant = a.plant;
+    axis.delay_samples = a.delay_samples;
+  };
+  replace(s.x, axis_x);
+  replace(s.y, axis_y);
+  s.validate();
+  return s;
+}
+
+Trajectory ScenarioOptions::load_trajectory(const Stage& s) const {
+  return make_trajectory(trajectory, s.ts_s);
+}
+
+PidGains parse_gains(const std::string& text, const std::string& option) {
+  std::istringstream is(text);
+  std::string part;
+  std::vector<double> v;
+  while (std::getline(is, part, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != '\0' || !std::isfinite(x))
+      fail(option, " ", text, ": \"", part, "\" is not a number (expected KP,KI,KD)");
+    v.push_back(x);
+  }
+  require(v.size() == 3, option, " ", text, ": expected three numbers KP,KI,KD");
+  return {v[0], v[1], v[2]};
+}
+
+void LearningOptions::add_to(CLI::App* app, const std::string& default_controller) {
+  controller = default_controller;
+  app->add_option("--controller", controller, "fb | tdilc | pdilc")->capture_default_str();
+  app->add_option("--iterations", iterations, "learning iterations after iteration 0 (feedback only)")
+      ->capture_default_str();
+  app->add_option("--q", q, "Q filter: none | forget:F | lowpass:ORDER:HZ (PDILC: Hz at the nominal master speed)")
+      ->capture_default_str();
+  app->add_option("--lead", lead, "lead m: learn from e(k+m)")->capture_default_str();
+  app->add_option("--architecture", architecture, "parallel (learned signal added to the PID output) | serial (added to the reference)")
+      ->capture_default_str();
+  app->add_option("--dx", dx_um, "PDILC position sampling distance Δx [µm] (default: the master's largest travel per sample)");
+  app->add_option("--master", master, "PDILC master axis: x | y")->capture_default_str();
+  app->add_option("--learn-x", learn_x, "x learning gains KP,KI,KD (default: the stage's [x.learning])");
+  app->add_option("--learn-y", learn_y, "y learning gains KP,KI,KD (default: the stage's [y.learning])");
+}
+
+LearningSettings LearningOptions::settings() const {
+  LearningSettings s;
+  s.controller = parse_controller(controller);
+  s.iterations = iterations;
+  s.q = QFilterSpec::parse(q);
+  s.lead = lead;
+  s.architecture = parse_architecture(architecture);
+  s.dx_um = dx_um;
+  require(master == "x" || master == "y", "--master ", master, ": expected x or y");
+  s.master = master == "x" ? 0 : 1;
+  if (!learn_x.empty()) s.gains_x = parse_gains(learn_x, "--learn-x");
+  if (!learn_y.empty()) s.gains_y = parse_gains(learn_y, "--learn-y");
+  s.validate();
+  return s;
+}
+
+}  // namespace pdilc::cli

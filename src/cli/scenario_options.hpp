@@ -1,0 +1,44 @@
+#pragma once
+// Command-line options shared by the subcommands that run a scenario (simulate, analyze,
+// reproduce, tune): which stage, which trajectory, which integrator, and the learning controller.
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+#include "pdilc/axis_simulator.hpp"
+#include "pdilc/learning_setup.hpp"
+#include "pdilc/trajectory.hpp"
+#include "plants/stage.hpp"
+
+namespace pdilc::cli {
+
+struct ScenarioOptions {
+  std::string stage = "paper";
+  std::string trajectory = "triangle";
+  std::string integrator = "exact";
+  std::string axis_x, axis_y;  // identified axis files replacing a plant
+
+  void add_to(CLI::App* app, bool with_integrator = true);
+  Stage load_stage() const;  // --stage, then --axis-x/--axis-y replace the plants
+  Trajectory load_trajectory(const Stage& stage) const;
+  Integrator parsed_integrator() const { return parse_integrator(integrator); }
+};
+
+struct LearningOptions {
+  std::string controller = "fb";
+  int iterations = 200;
+  std::string q = "none";
+  int lead = 1;
+  std::string architecture = "parallel";
+  std::optional<double> dx_um;
+  std::string master = "x";
+  std::string learn_x, learn_y;  // "KP,KI,KD" overrides of the stage's learning gains
+
+  void add_to(CLI::App* app, const std::string& default_controller = "fb");
+  LearningSettings settings() const;
+};
+
+// Parses "KP,KI,KD" (three numbers); `option` names the flag in messages.
+PidGains parse_gains(const std::string& text, const std::string& option);
+
+}  // namespace pdilc::cli

@@ -1,0 +1,117 @@
+#include "pdilc/gnuplot.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "pdilc/atomic_file.hpp"
+#include "pdilc/error.hpp"
+
+namespace pdilc {
+namespace {
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string terminal_for(const std::string& path, int w, int h) {
+  const auto ext = std::filesystem::path(path).extension().string();
+  std::ostringstream os;
+  if (ext == ".png") os << "set terminal pngcairo size " << w << "," << h << " enhanced font 'Sans,10'\n";
+  else if (ext == ".svg") os << "set terminal svg size " << w << "," << h << " enhanced font 'Sans,10' background rgb 'white'\n";
+  else fail(path, ": unknown picture format (expected .png or .svg)");
+  return os.str();
+}
+
+// Appends one panel's commands; data files are written under `tmpdir`.
+void panel_script(const PlotSpec& s, const std::string& tmpdir, int panel, std::ostringstream& gp) {
+  gp << "reset\n";  // `reset` keeps the terminal and the output file
+  gp << "set title " << quote(s.title) << "\nset xlabel " << quote(s.xlabel) << "\nset ylabel "
+     << quote(s.ylabel) << "\nset grid\nset key top right\n";
+  if (s.logy) gp << "set logscale y\n";
+  if (s.equal_axes) gp << "set size ratio -1\n";
+  gp << s.extra << "\n";
+  gp << "plot ";
+  for (std::size_t i = 0; i < s.series.size(); ++i) {
+    const auto& ser = s.series[i];
+    require(ser.x.size() == ser.y.size(), "plot ", s.title, ": series ", ser.title, " has ", ser.x.size(),
+            " x values and ", ser.y.size(), " y values");
+    const std::string file = tmpdir + "/p" + std::to_string(panel) + "_s" + std::to_string(i) + ".dat";
+    std::ofstream os(file);
+    os.precision(10);
+    for (std::size_t k = 0; k < ser.x.size(); ++k) {
+      require(std::isfinite(ser.x[k]) && std::isfinite(ser.y[k]), "plot ", s.title, ": series ",
+              ser.title, " has a non-finite value at point ", k, "; refusing to plot it");
+      if (s.logy && !(ser.y[k] > 0.0)) continue;  // log axes cannot show <= 0
+      os << ser.x[k] << " " << ser.y[k] << "\n";
+    }
+    gp << (i ? ", " : "") << quote(file) << " using 1:2 with " << ser.style << " title " << quote(ser.title);
+  }
+  gp << "\n";
+}
+
+void run_gnuplot(const std::string& script, const std::string& tmp_out, const std::string& path) {
+  FILE* p = ::popen("gnuplot 2>&1", "w");
+  require(p != nullptr, path, ": cannot start gnuplot (install the Debian package gnuplot-nox)");
+  std::fwrite(script.data(), 1, script.size(), p);
+  const int status = ::pclose(p);
+  if (status != 0 || !std::filesystem::exists(tmp_out) || std::filesystem::file_size(tmp_out) == 0) {
+    std::remove(tmp_out.c_str());
+    fail(path, ": gnuplot failed (exit status ", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+         "); is gnuplot-nox installed?");
+  }
+  std::filesystem::rename(tmp_out, path);
+}
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char tmpl[] = "/tmp/pdilc_plot_XXXXXX";
+    require(::mkdtemp(tmpl) != nullptr, "cannot create a temporary directory for plot data");
+    path = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+bool gnuplot_available() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
+
+void plot_to_file(const PlotSpec& spec, const std::string& path) {
+  plot_stack_to_file({spec}, path, spec.width, spec.height);
+}
+
+void plot_stack_to_file(const std::vector<PlotSpec>& panels, const std::string& path, int width,
+                        int height_per_panel) {
+  require(!panels.empty(), path, ": nothing to plot");
+  const std::filesystem::path target(path);
+  if (target.has_parent_path()) make_directories(target.parent_path().string());
+  TempDir tmp;
+  const std::string tmp_out = path + ".tmp." + std::to_string(::getpid()) + target.extension().string();
+  const int height = panels.size() == 1 ? height_per_panel : height_per_panel * static_cast<int>(panels.size());
+  std::ostringstream gp;
+  gp << terminal_for(path, width, height) << "set output " << quote(tmp_out) << "\n";
+  if (panels.size() > 1) gp << "set multiplot layout " << panels.size() << ",1\n";
+  for (std::size_t i = 0; i < panels.size(); ++i) {
+    std::ostringstream one;
+    panel_script(panels[i], tmp.path, static_cast<int>(i), one);
+    gp << one.str();
+  }
+  if (panels.size() > 1) gp << "unset multiplot\n";
+  gp << "set output\n";
+  run_gnuplot(gp.str(), tmp_out, path);
+}
+
+}  // namespace pdilc

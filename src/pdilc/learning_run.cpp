@@ -1,0 +1,182 @@
+#include "pdilc/learning_run.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "pdilc/error.hpp"
+
+namespace pdilc {
+
+std::vector<double> markov_parameters(const AxisLoop& loop, Architecture arch, int count) {
+  const std::size_t n = static_cast<std::size_t>(count) + 1;
+  std::vector<double> impulse(n, 0.0), zero(n, 0.0), y(n), u(n);
+  impulse[0] = 1.0;
+  if (arch == Architecture::parallel)
+    simulate_exact(loop, zero.data(), impulse.data(), n, y.data(), u.data());
+  else
+    simulate_exact(loop, impulse.data(), nullptr, n, y.data(), u.data());
+  return std::vector<double>(y.begin() + 1, y.end());
+}
+
+int LearningRun::iterations_to_converge(double fraction) const {
+  if (history.empty()) return 0;
+  const double final_value = history.back().rms_contour;
+  int last_outside = -1;
+  for (const auto& r : history)
+    if (std::abs(r.rms_contour - final_value) > fraction * std::abs(final_value)) last_outside = r.iteration;
+  return last_outside + 1;
+}
+
+std::string LearningRun::summary() const {
+  std::ostringstream os;
+  os.precision(4);
+  const auto& f = history.back();
+  os << (status == RunStatus::completed ? "completed" : "DIVERGED") << " after " << f.iteration
+     << " learning iterations: RMS x " << f.rms_x << " µm, y " << f.rms_y << " µm, contour "
+     << f.rms_contour << " µm";
+  if (!message.empty()) os << "; " << message;
+  return os.str();
+}
+
+namespace {
+
+// Per-run mutable state of a learning controller.
+struct Workspace {
+  std::vector<double> table[2];     // learned signal / table per axis, applied in the next trial
+  std::vector<double> previous[2];  // the table applied in the last accepted trial
+  std::vector<double> err_grid;     // errors on the learning grid
+  std::vector<double> applied[2]; // time signal applied (PDILC lookups)
+};
+
+bool finite_record(const IterationRecord& r) {
+  return std::isfinite(r.rms_x) && std::isfinite(r.rms_y) && std::isfinite(r.rms_contour);
+}
+
+std::string divergence_cause(const TrialRunner& runner, const LearningSetup& s) {
+  std::ostringstream os;
+  os.precision(4);
+  os << "likely cause:";
+  bool any = false;
+  for (int a = 0; a < 2; ++a) {
+    const auto h = markov_parameters(runner.axis(a).linear_loop(), s.architecture, s.lead);
+    const double p = h[static_cast<std::size_t>(s.lead) - 1];
+    const double diag = std::abs(s.q.is_scalar() ? s.q.scalar() * (1.0 - s.coeffs[a].a * p -
+                                                   (s.lead > 1 ? s.coeffs[a].b * h[static_cast<std::size_t>(s.lead) - 2] : 0.0))
+                                                 : 1.0 - s.coeffs[a].a * p);
+    if (diag > 1.0) {
+      os << " axis " << Stage::axis_name(a) << ": h(" << s.lead << ") = " << p << " gives |q(1 - a h(m) - b h(m-1))| = "
+         << diag << " > 1, condition (23) fails;";
+      any = true;
+    }
+  }
+  if (!any) os << " condition (23) holds on the diagonal, so this is a learning transient that grows (the 2-norm or the frequency-domain bound exceeds 1);";
+  os << " run `pdilc analyze` with the same options";
+  return os.str();
+}
+
+}  // namespace
+
+LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, const RunOptions& opt) {
+  const std::size_t n = runner.size();
+  LearningRun run;
+  Workspace ws;
+  const bool learning = s.controller != ControllerKind::fb;
+  const bool pdilc = s.controller == ControllerKind::pdilc;
+  const int master = s.master, slave = 1 - s.master;
+  const std::size_t M = learning ? s.grid_points : 0;
+  if (learning) {
+    require(pdilc || M == n, "learning setup was resolved for ", M, " samples, the trajectory has ", n);
+    for (int a = 0; a < 2; ++a) {
+      ws.table[a].assign(M, 0.0);
+      ws.previous[a].assign(M, 0.0);
+      ws.applied[a].resize(n);
+    }
+    ws.err_grid.resize(M);
+  }
+
+  // Two trial buffers: `trace` receives the running trial, run.last holds the last accepted one
+  // (swapped, never copied, so a diverged trial never overwrites what the report shows).
+  TrialTrace trace;
+  IterationRecord fb_record;
+  const int total = learning ? s.iterations : 0;
+  const auto stop_diverged = [&](const std::string& why) {
+    run.status = RunStatus::diverged;
+    run.message = why + "; " + divergence_cause(runner, s);
+    // The tables applied in the last accepted trial are the previous ones.
+    if (learning)
+      for (int a = 0; a < 2; ++a) run.learned[a] = ws.previous[a];
+  };
+  for (int j = 0; j <= total; ++j) {
+    const bool with_contour = opt.contour_each_iteration || j == 0 || j == total;
+    const bool have_signal = j > 0;
+    try {
+      if (!pdilc) {
+        runner.run(have_signal ? ws.table[0].data() : nullptr, have_signal ? ws.table[1].data() : nullptr,
+                   s.architecture, trace, with_contour);
+      } else {
+        AxisTrace& tm = master == 0 ? trace.x : trace.y;
+        AxisTrace& ts = master == 0 ? trace.y : trace.x;
+        // Master: its table looked up at its reference position.
+        if (have_signal)
+          lookup_position_table(s.grid, ws.table[master].data(), s.master_ref_positions.data(), n,
+                                ws.applied[master].data());
+        runner.run_axis(master, have_signal ? ws.applied[master].data() : nullptr, s.architecture, tm);
+        // Slave: its table looked up at the master position measured at each sample (causal).
+        if (have_signal)
+          lookup_position_table(s.grid, ws.table[slave].data(), tm.y.data(), n, ws.applied[slave].data());
+        runner.run_axis(slave, have_signal ? ws.applied[slave].data() : nullptr, s.architecture, ts);
+        runner.finish(trace, with_contour);
+      }
+    } catch (const Error& e) {
+      if (j == 0) throw;  // the feedback-only trial itself failed: bad input, not an outcome
+      stop_diverged("diverged at iteration " + std::to_string(j) + ": " + e.what());
+      break;
+    }
+    IterationRecord rec{j, trace.rms_x, trace.rms_y, with_contour ? trace.rms_contour : 0.0, with_contour};
+    if (j == 0) fb_record = rec;
+    const double bound = s.divergence_factor;
+    if (!finite_record(rec) ||
+        (j > 0 && (rec.rms_x > bound * fb_record.rms_x || rec.rms_y > bound * fb_record.rms_y))) {
+      std::ostringstream os;
+      os.precision(4);
+      os << "diverged at iteration " << j << ": RMS x " << rec.rms_x << " µm, y " << rec.rms_y
+         << " µm passed " << bound << " x the feedback-only values (" << fb_record.rms_x << ", "
+         << fb_record.rms_y << " µm)";
+      stop_diverged(os.str());
+      break;
+    }
+    run.history.push_back(rec);
+    if (j == 0 && opt.keep_first_trial) run.first = trace;
+    std::swap(run.last, trace);
+    if (opt.on_iteration && !opt.on_iteration(rec)) break;
+    if (j == total) break;
+    // Update each axis' learned signal from the accepted trial's errors.
+    const TrialTrace& done = run.last;
+    for (int a = 0; a < 2; ++a) {
+      const AxisTrace& at = a == 0 ? done.x : done.y;
+      const double* e = at.e.data();
+      if (pdilc && a == master) {
+        // Master error at the passages of its reference (its table is indexed by x_d).
+        sample_at_crossings(s.master_ref_crossings, at.e.data(), ws.err_grid.data());
+        e = ws.err_grid.data();
+      } else if (pdilc) {
+        // Slave error in the position domain: the contour at the node minus the slave output at
+        // the moment the measured master passes the node.
+        const AxisTrace& tm = master == 0 ? done.x : done.y;
+        const Crossings c = find_crossings(s.grid, tm.y.data(), n);
+        sample_at_crossings(c, at.y.data(), ws.err_grid.data());
+        for (std::size_t i = 0; i < M; ++i) ws.err_grid[i] = s.slave_ref_nodes[i] - ws.err_grid[i];
+        e = ws.err_grid.data();
+      }
+      learning_update(ws.table[a].data(), e, M, s.lead, s.coeffs[a], s.q, ws.previous[a].data());
+      ws.table[a].swap(ws.previous[a]);  // previous now holds the table applied in trial j
+    }
+  }
+  // Completed (or stopped by the callback) right after an accepted trial: the current tables
+  // are the ones that trial applied.
+  if (learning && run.status == RunStatus::completed)
+    for (int a = 0; a < 2; ++a) run.learned[a] = ws.table[a];
+  return run;
+}
+
+}  // namespace pdilc

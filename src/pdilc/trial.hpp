@@ -1,0 +1,62 @@
+#pragma once
+// One trial of the two-axis stage on a trajectory: both feedback loops, the learned signals
+// they receive, and the resulting errors. A trial is what a learning controller repeats.
+#include <vector>
+
+#include "pdilc/architecture.hpp"
+#include "pdilc/axis_simulator.hpp"
+#include "pdilc/contour_error.hpp"
+#include "pdilc/trajectory.hpp"
+
+namespace pdilc {
+
+
+struct AxisTrace {
+  std::vector<double> r;  // reference [µm]
+  std::vector<double> y;  // measured output [µm]
+  std::vector<double> e;  // tracking error r - y [µm]
+  std::vector<double> u;  // controller output (PID + feedforward) [input units]
+  std::vector<double> l;  // learned signal applied in this trial (empty: none)
+  std::vector<double> scratch;  // reference the PID sees in the serial architecture
+  double rms_e() const;
+};
+
+struct TrialTrace {
+  AxisTrace x, y;
+  std::vector<double> contour;  // exact signed contour error [µm]
+  double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;  // [µm]
+};
+
+// The stage on one trajectory, ready to run trials: immutable, thread-safe.
+class TrialRunner {
+ public:
+  TrialRunner(const Stage& stage, const Trajectory& trajectory, Integrator integrator,
+              const CvodeOptions& cvode = {});
+  TrialRunner(const AxisSimulator& x, const AxisSimulator& y, const Trajectory& trajectory);
+
+  // Runs one trial with learned signals lx, ly (nullptr: none) entering as `arch` says.
+  // Fills `out` (reusing its storage); computes the exact contour error when `contour`.
+  void run(const double* lx, const double* ly, Architecture arch, TrialTrace& out,
+           bool contour = true) const;
+  // Runs one axis alone (the master, which depends on nothing else).
+  void run_axis(int axis, const double* l, Architecture arch, AxisTrace& out) const;
+  // Fills the RMS values and (when `contour`) the exact contour error of a trace whose axes
+  // have been run.
+  void finish(TrialTrace& trace, bool contour = true) const;
+
+  const Trajectory& trajectory() const { return trajectory_; }
+  const ContourReference& contour() const { return contour_; }
+  const AxisSimulator& axis(int i) const { return i == 0 ? x_ : y_; }
+  std::size_t size() const { return trajectory_.size(); }
+
+ private:
+  AxisSimulator x_, y_;
+  Trajectory trajectory_;
+  ContourReference contour_;
+};
+
+ContourReference make_contour_reference(const Trajectory& trajectory);
+double rms(const std::vector<double>& v);
+double rms(const double* v, std::size_t n);
+
+}  // namespace pdilc

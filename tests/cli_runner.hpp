@@ -1,0 +1,53 @@
+#pragma once
+// Runs the built `pdilc` binary for end-to-end tests: exit status, stdout and stderr.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace pdilc::test {
+
+struct CliResult {
+  int status = -1;
+  std::string out, err;
+};
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream is(path);
+  std::ostringstream os;
+  os << is.rdbuf();
+  return os.str();
+}
+
+// `args` is appended to the binary's path as a shell command line (quote what needs it).
+inline CliResult run_cli(const std::string& args) {
+  static int counter = 0;
+  const std::string base = std::string(PDILC_BINARY_DIR) + "/cli_test_" + std::to_string(::getpid()) +
+                           "_" + std::to_string(counter++);
+  const std::string cmd = std::string(PDILC_CLI_PATH) + " " + args + " >" + base + ".out 2>" + base + ".err";
+  const int raw = std::system(cmd.c_str());
+  CliResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  std::remove((base + ".out").c_str());
+  std::remove((base + ".err").c_str());
+  return r;
+}
+
+// A scratch directory under the build tree, emptied first.
+inline std::string scratch_dir(const std::string& name) {
+  const std::string dir = std::string(PDILC_BINARY_DIR) + "/test_scratch/" + name;
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  return dir;
+}
+
+inline void write_text(const std::string& path, const std::string& text) {
+  std::ofstream os(path);
+  os << text;
+}
+
+}  // namespace pdilc::test

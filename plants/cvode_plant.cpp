@@ -84,15 +84,16 @@ constexpr int kContinueMaxErrTestFails = 50;
 // smoothing_velocity, and identified plants can have poles far above 1/Ts, where Adams with
 // fixed-point iteration would have to cut its step to converge. In the local frame below CVODE
 // mostly takes one order-1 step per sample, where BDF1 and Adams-Moulton-1 are the same formula,
-// so Adams' high orders buy nothing here (measured: Adams + fixed point 0.74 µs, BDF + Newton
+// so Adams' high orders buy nothing here (prototype: Adams + fixed point 0.74 µs, BDF + Newton
 // 1.0 µs a sample on the paper's plants; docs/integrators.md).
 //
 // Stepping (docs/integrators.md, "Stepping"): at a sample instant only the held input changes,
-// and it makes dx/dt jump. A multistep method cannot keep its history across that kink: kept,
-// the history fails the error test several times a sample (measured 18 steps and 4.5 failures a
-// sample, 17 µs); re-initialised (CVodeReInit), CVODE restarts at order 1 with tiny steps
-// (14 steps, 11-13 µs). Both waste work on the smooth part of the motion, which is known in
-// advance: within a sample u is constant and x(t_k + tau) has the Taylor expansion
+// and it makes dx/dt jump. A multistep method cannot keep its history across that kink: kept
+// (CVodeSetStopTime only), the history fails the error test 5-6 times a sample (20 steps,
+// 18-20 µs a sample, and CV_ERR_FAILURE within 62 samples at CVODE's default of 7 failures);
+// re-initialised on x (CVodeReInit), CVODE restarts at order 1 with h ~ 3e-6 s (15-17 steps,
+// 11-13 µs). Both waste work on the smooth part of the motion, which is known in advance:
+// within a sample u is held and x(t_k + tau) has the Taylor expansion
 //   x_k + tau f + tau^2/2 J f + ...,   f = f(x_k), J = df/dx(x_k)   (exact for a linear plant).
 // So every sample CVODE is re-initialised at tau = 0 on the deviation z(tau) = x(t_k + tau) -
 // p(tau) from that polynomial p (degree q <= max_frame_degree, cut where the series stops
@@ -100,8 +101,9 @@ constexpr int kContinueMaxErrTestFails = 50;
 //   dz/dtau = f(p(tau) + z) - p'(tau),
 // an ODE exactly equivalent to the plant's. Its solution is tiny and smooth, so one order-1 step
 // of h = Ts usually passes the error test; when it does not (friction curvature), CVODE simply
-// takes more steps. The error weights are those of the state x = p + z, not of z, so the
-// tolerances mean what they mean for the plain formulation. With q = 0 this is the plain
+// takes more steps (measured: 1 step and ~1.2 µs a sample on the paper's linear plants, 1.7
+// steps and ~1.7 µs with friction and saturation). The error weights are those of x = p + z,
+// so the tolerances mean what they mean for the plain formulation. With q = 0 this is the plain
 // per-sample CVodeReInit. Restarting at tau = 0 each sample also keeps the stop time at Ts
 // (tout == tstop in CV_NORMAL, the pattern of the stop-time bug fixed in SUNDIALS 6.6.1) on a
 // fresh problem: nothing carries over from one sample to the next but x.

@@ -35,7 +35,8 @@ struct CvodeOptions {
 // - The whole-sample input delay of the axis, as in run_loop.
 // - The measured output is y(k) = C x_k + D u_plant(t_k^-): the feedthrough acts on what the
 //   plant actually receives (for a linear axis, D u_p(k-1) exactly as in run_loop).
-// A linear axis gives the result of simulate_exact (to ~1e-12 relative with the defaults).
+// A linear axis gives the result of simulate_exact within the tolerances (~2e-11 µm on the
+// paper's plants with the defaults).
 // Throws pdilc::Error for an invalid axis or options, a non-finite plant input, and for an
 // integrator failure (the message names the sample, the time and the CVODE flag).
 void simulate_cvode(const AxisModel& axis, double ts_s, const double* r, const double* uff,

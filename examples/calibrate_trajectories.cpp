@@ -8,7 +8,8 @@
 //   build/example_calibrate_trajectories            (both scenarios)
 #include <cmath>
 #include <cstdio>
-#include <functional>
+#include <cstdlib>
+#include <string>
 
 #include "pdilc/paper_results.hpp"
 #include "pdilc/trial.hpp"
@@ -57,41 +58,50 @@ Calibrated scaled(const Stage& st, bool triangle, double T, double ramp, double 
   return c;
 }
 
-void calibrate(const Stage& st, bool triangle, double ramp, double dwell, const paper::RmsRow& target) {
+// Scans move durations, bisects every sign change of the contour gap, and prints each match.
+int calibrate(const Stage& st, bool triangle, double ramp, double dwell, const paper::RmsRow& target) {
   const double round_frac = 0.05;
-  const auto contour_gap = [&](double T) { return scaled(st, triangle, T, ramp, dwell, round_frac, target).e.c - target.contour; };
-  // Scan move durations for a sign change, then bisect.
-  double lo = 0.0, hi = 0.0, prev_T = 0.0, prev_g = 0.0;
-  bool found = false;
-  for (double T = 1.0; T <= 12.0 && !found; T += 0.5) {
+  const auto contour_gap = [&](double T) {
+    return scaled(st, triangle, T, ramp, dwell, round_frac, target).e.c - target.contour;
+  };
+  int matches = 0;
+  double prev_T = 0.0, prev_g = 0.0;
+  for (double T = std::max(1.0, 2.0 * ramp + 0.1); T <= 12.0; T += 0.25) {
     const double g = contour_gap(T);
-    std::printf("  %s: move %.1f s -> contour gap %+.3f µm\n", triangle ? "triangle" : "parabola", T, g);
-    if (prev_T > 0.0 && (g > 0) != (prev_g > 0)) lo = prev_T, hi = T, found = true;
+    if (prev_T > 0.0 && (g > 0) != (prev_g > 0)) {
+      double lo = prev_T, hi = T;
+      for (int i = 0; i < 40; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if ((contour_gap(mid) > 0) == (contour_gap(lo) > 0)) lo = mid;
+        else hi = mid;
+      }
+      const double Tm = 0.5 * (lo + hi);
+      const auto c = scaled(st, triangle, Tm, ramp, dwell, round_frac, target);
+      std::printf("%s: move %.4f s: length %.4f µm, height %.4f µm, speed %.4f µm/s, ramp %.3f s, dwell %.3f s\n",
+                  triangle ? "triangle" : "parabola", Tm, c.m.length_um, c.height, c.m.speed_um_s, ramp, dwell);
+      std::printf("  -> RMS x %.3f (paper %.2f), y %.3f (%.2f), contour %.3f (%.2f) µm\n", c.e.x, target.x,
+                  c.e.y, target.y, c.e.c, target.contour);
+      ++matches;
+    }
     prev_T = T, prev_g = g;
   }
-  if (!found) {
-    std::printf("  no move duration in [1, 12] s matches the contour target with ramp %.2f s, dwell %.2f s\n", ramp, dwell);
-    return;
-  }
-  for (int i = 0; i < 40; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if ((contour_gap(mid) > 0) == (contour_gap(lo) > 0)) lo = mid;
-    else hi = mid;
-  }
-  const auto c = scaled(st, triangle, 0.5 * (lo + hi), ramp, dwell, round_frac, target);
-  std::printf("%s: length %.4f µm, height %.4f µm, speed %.4f µm/s, ramp %.3f s, dwell %.3f s%s\n",
-              triangle ? "triangle" : "parabola", c.m.length_um, c.height, c.m.speed_um_s, ramp, dwell,
-              triangle ? ", apex rounding 5% of the length" : "");
-  std::printf("  -> RMS x %.3f (paper %.2f), y %.3f (%.2f), contour %.3f (%.2f) µm\n", c.e.x, target.x, c.e.y,
-              target.y, c.e.c, target.contour);
+  if (matches == 0)
+    std::printf("%s: no move duration in [1, 12] s matches the contour target with ramp %.2f s, dwell %.2f s "
+                "(smallest gap %+.3f µm)\n",
+                triangle ? "triangle" : "parabola", ramp, dwell, prev_g);
+  return matches;
 }
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   const Stage& st = builtin_paper_stage();
-  calibrate(st, true, 0.2, 0.5, paper::kTriangleSimFb);
-  calibrate(st, false, 0.2, 0.5, paper::kParabolaExpFb);
-  calibrate(st, false, 0.2, 0.2, paper::kParabolaExpFb);
+  if (argc == 4) {  // scenario ramp_s dwell_s
+    const bool tri = std::string(argv[1]) == "triangle";
+    return calibrate(st, tri, std::atof(argv[2]), std::atof(argv[3]), tri ? paper::kTriangleSimFb : paper::kParabolaExpFb) > 0 ? 0 : 1;
+  }
+  // The timing of the built-in scenarios: 0.2 s ramps, 0.1 s of rest at each end.
+  calibrate(st, true, 0.2, 0.1, paper::kTriangleSimFb);
+  calibrate(st, false, 0.2, 0.1, paper::kParabolaExpFb);
   return 0;
 }

@@ -92,8 +92,7 @@ AxisModel axis_from_toml(const TomlTable& t, double ts_s) {
   return a;
 }
 
-Stage stage_from_toml(const TomlValue& doc) {
-  TomlTable root(doc, "");
+Stage stage_from_table(const TomlTable& root) {
   root.allow_only({"name", "description", "ts_s", "x", "y"});
   Stage s;
   s.name = root.string_or("name", "stage");
@@ -105,10 +104,12 @@ Stage stage_from_toml(const TomlValue& doc) {
   try {
     s.validate();
   } catch (const Error& e) {
-    fail(toml_where(doc), ": ", e.what());
+    fail(toml_where(root.value()), ": ", e.what());
   }
   return s;
 }
+
+Stage stage_from_toml(const TomlValue& doc) { return stage_from_table(TomlTable(doc, "")); }
 
 Stage parse_stage_toml(const std::string& text, const std::string& name) {
   return stage_from_toml(parse_toml_text(text, name));
@@ -146,13 +147,15 @@ std::string axis_to_toml(const AxisModel& a, const std::string& name) {
   return os.str();
 }
 
-std::string stage_to_toml(const Stage& s) {
+std::string stage_to_toml(const Stage& s, const std::string& table) {
+  const std::string prefix = table.empty() ? "" : table + ".";
   std::ostringstream os;
-  os << "# pdilc stage file (units: position [µm], time [s], plant input [input units])\n";
+  if (table.empty()) os << "# pdilc stage file (units: position [µm], time [s], plant input [input units])\n";
+  else os << "[" << table << "]\n";
   os << "name = " << quoted(s.name) << "\n";
   os << "description = " << quoted(s.description) << "\n";
   os << "ts_s = " << fmt(s.ts_s) << "\n\n";
-  os << axis_to_toml(s.x, "x") << "\n" << axis_to_toml(s.y, "y");
+  os << axis_to_toml(s.x, prefix + "x") << "\n" << axis_to_toml(s.y, prefix + "y");
   return os.str();
 }
 

@@ -11,6 +11,8 @@ namespace pdilc {
 Stage load_stage_file(const std::string& path);
 Stage parse_stage_toml(const std::string& text, const std::string& name);
 Stage stage_from_toml(const TomlValue& doc);
+// A stage held in a table of a larger document (e.g. [stage] of a tuned config).
+Stage stage_from_table(const TomlTable& table);
 
 // One axis table ([x] or [y], or the root of an axis file written by `pdilc identify`).
 AxisModel axis_from_toml(const TomlTable& t, double ts_s);
@@ -23,7 +25,8 @@ const std::string& builtin_paper_stage_toml();
 Stage load_stage(const std::string& path_or_builtin);
 
 // TOML text of a stage, readable by load_stage_file (round trip).
-std::string stage_to_toml(const Stage& stage);
+// `table` non-empty: the stage as the TOML table [table] of a larger document.
+std::string stage_to_toml(const Stage& stage, const std::string& table = "");
 std::string axis_to_toml(const AxisModel& axis, const std::string& table_name);
 
 }  // namespace pdilc

@@ -55,7 +55,7 @@ void require_monotonic_master(const Trajectory& tr, int master) {
   const char* other = master == 0 ? "y" : "x";
   const std::size_t n = tr.size();
   const double travel = xm.back() - xm.front();
-  require(travel > 0.0, "pdilc: the master ", mname, " ends at ", xm.back(), " µm, not beyond its start ",
+  require(travel > 0.0, "PDILC: the master ", mname, " ends at ", xm.back(), " µm, not beyond its start ",
           xm.front(), " µm: PDILC needs a master that moves forward; choose --master ", other,
           " or use --controller tdilc");
   const double tol = 1e-9 * std::max(1.0, std::abs(travel));
@@ -63,7 +63,7 @@ void require_monotonic_master(const Trajectory& tr, int master) {
     if (xm[k] < xm[k - 1] - tol) {
       std::size_t k1 = k;
       while (k1 + 1 < n && xm[k1 + 1] < xm[k1] - tol) ++k1;
-      fail("pdilc: the master ", mname, " reverses ", span(tr, k - 1, k1), " (it moves back by ",
+      fail("PDILC: the master ", mname, " reverses ", span(tr, k - 1, k1), " (it moves back by ",
            xm[k - 1] - xm[k1], " µm): PDILC needs a master that moves monotonically; choose --master ",
            other, " or use --controller tdilc");
     }
@@ -108,39 +108,32 @@ LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr, const L
     L.slave_ref_nodes.resize(L.grid.nodes);
     sample_at_crossings(L.master_ref_crossings, ys.data(), L.slave_ref_nodes.data());
     // Crawl check: between nodes the slave reference must follow the contour that the nodes
-    // describe (linear between neighbours); where it does not, the slave moves while the
-    // master is (nearly) still, and a position-indexed table cannot represent it.
-    double yrange = *std::max_element(ys.begin(), ys.end()) - *std::min_element(ys.begin(), ys.end());
+    // describe (linear between neighbours, and up to the master's end point past the last
+    // node); where it does not, the slave moves while the master is (nearly) still, and a
+    // position-indexed table cannot represent it.
+    const double yrange = *std::max_element(ys.begin(), ys.end()) - *std::min_element(ys.begin(), ys.end());
     const double tol = 1e-3 + 1e-4 * yrange;  // [µm]
+    const auto contour_at = [&](double x) {
+      const std::size_t c = L.grid.cell(x);
+      const double x0 = L.grid.node(c), y0 = L.slave_ref_nodes[c];
+      const double x1 = c + 1 < L.grid.nodes ? L.grid.node(c + 1) : xm.back();
+      const double y1 = c + 1 < L.grid.nodes ? L.slave_ref_nodes[c + 1] : ys.back();
+      return x1 > x0 ? y0 + (y1 - y0) * (x - x0) / (x1 - x0) : y0;
+    };
     for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t c = L.grid.cell(xm[k]);
-      double yhat = L.slave_ref_nodes[c];
-      if (c + 1 < L.grid.nodes) {
-        const double w = (xm[k] - L.grid.node(c)) / dx;
-        yhat = (1.0 - w) * L.slave_ref_nodes[c] + w * L.slave_ref_nodes[c + 1];
+      double off = std::abs(ys[k] - contour_at(xm[k]));
+      if (off <= tol) continue;
+      std::size_t k1 = k;
+      while (k1 + 1 < n && std::abs(ys[k1 + 1] - contour_at(xm[k1 + 1])) > tol) {
+        ++k1;
+        off = std::max(off, std::abs(ys[k1] - contour_at(xm[k1])));
       }
-      if (std::abs(ys[k] - yhat) > tol) {
-        std::size_t k1 = k;
-        double worst = 0.0;
-        while (k1 + 1 < n) {
-          const std::size_t c1 = L.grid.cell(xm[k1 + 1]);
-          double y1 = L.slave_ref_nodes[c1];
-          if (c1 + 1 < L.grid.nodes) {
-            const double w = (xm[k1 + 1] - L.grid.node(c1)) / dx;
-            y1 = (1.0 - w) * L.slave_ref_nodes[c1] + w * L.slave_ref_nodes[c1 + 1];
-          }
-          if (std::abs(ys[k1 + 1] - y1) <= tol) break;
-          worst = std::max(worst, std::abs(ys[k1 + 1] - y1));
-          ++k1;
-        }
-        const char* mname = s.master == 0 ? "x" : "y";
-        const char* sname = s.master == 0 ? "y" : "x";
-        fail("pdilc: ", span(tr, k, k1), " the slave ", sname, " moves (up to ",
-             std::max(worst, std::abs(ys[k] - yhat)), " µm off the contour the grid describes) while the master ",
-             mname, " advances only ", xm[k1] - xm[k], " µm (dx = ", dx, " µm): ", sname,
-             " is not a function of ", mname, " there; choose --master ", sname,
-             ", a smaller --dx, or --controller tdilc");
-      }
+      const char* mname = s.master == 0 ? "x" : "y";
+      const char* sname = s.master == 0 ? "y" : "x";
+      fail("PDILC: ", span(tr, k, k1), " the slave ", sname, " moves up to ", off,
+           " µm off the contour the grid describes while the master ", mname, " advances only ",
+           xm[k1] - xm[k], " µm (dx = ", dx, " µm): ", sname, " is not a function of ", mname,
+           " there; choose --master ", sname, ", a smaller --dx, or --controller tdilc");
     }
     const double grid_rate_hz = L.nominal_speed_um_s / dx;  // nodes per second at cruise
     try {

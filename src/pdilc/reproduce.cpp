@@ -115,8 +115,8 @@ std::string format_reproduce_table(const ScenarioOutcome& s) {
     os << "\n";
   };
   line("FB", s.fb, s.paper_fb);
-  line("FB & TDILC", s.tdilc, s.paper_tdilc);
-  line("FB & PDILC", s.pdilc, s.paper_pdilc);
+  line("FB + TDILC", s.tdilc, s.paper_tdilc);
+  line("FB + PDILC", s.pdilc, s.paper_pdilc);
   return os.str();
 }
 
@@ -190,8 +190,8 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
     conv.title = s.name + ": RMS contour error per iteration";
     conv.xlabel = "iteration";
     conv.ylabel = "RMS contour error [µm]";
-    conv.series.push_back({iteration_axis(s.tdilc.run), contour_history(s.tdilc.run), "FB & TDILC"});
-    conv.series.push_back({iteration_axis(s.pdilc.run), contour_history(s.pdilc.run), "FB & PDILC"});
+    conv.series.push_back({iteration_axis(s.tdilc.run), contour_history(s.tdilc.run), "FB + TDILC"});
+    conv.series.push_back({iteration_axis(s.pdilc.run), contour_history(s.pdilc.run), "FB + PDILC"});
     conv.series.push_back({{0.0, static_cast<double>(r.settings.iterations)},
                            {s.fb.run.final_record().rms_contour, s.fb.run.final_record().rms_contour},
                            "FB", "lines dt 2 lw 1"});
@@ -203,8 +203,8 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
     xy.ylabel = "y [µm]";
     xy.series.push_back({s.trajectory.x, s.trajectory.y, "reference", "lines lw 3 lc rgb '#999999'"});
     xy.series.push_back({s.fb.run.last.x.y, s.fb.run.last.y.y, "FB"});
-    xy.series.push_back({s.tdilc.run.last.x.y, s.tdilc.run.last.y.y, "FB & TDILC"});
-    xy.series.push_back({s.pdilc.run.last.x.y, s.pdilc.run.last.y.y, "FB & PDILC"});
+    xy.series.push_back({s.tdilc.run.last.x.y, s.tdilc.run.last.y.y, "FB + TDILC"});
+    xy.series.push_back({s.pdilc.run.last.x.y, s.pdilc.run.last.y.y, "FB + PDILC"});
     plot_to_file(xy, base + "_xy.png");
     // Fig. 7 / 9: axis errors against time.
     std::vector<PlotSpec> panels(2);
@@ -214,7 +214,7 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
       panels[a].ylabel = std::string("e_") + Stage::axis_name(a) + " [µm]";
       for (const auto* c : {&s.fb, &s.tdilc, &s.pdilc}) {
         const auto& e = a == 0 ? c->run.last.x.e : c->run.last.y.e;
-        panels[a].series.push_back({s.trajectory.t, e, c == &s.fb ? "FB" : c == &s.tdilc ? "FB & TDILC" : "FB & PDILC", "lines lw 1.5"});
+        panels[a].series.push_back({s.trajectory.t, e, c == &s.fb ? "FB" : c == &s.tdilc ? "FB + TDILC" : "FB + PDILC", "lines lw 1.5"});
       }
     }
     plot_stack_to_file(panels, base + "_axis_errors.png");

@@ -52,8 +52,29 @@ void MotionProfile::eval(double t, double& x, double& v, double& a) const {
   }
 }
 
-TriangleSpec default_triangle_spec() { return TriangleSpec{}; }
-ParabolaSpec default_parabola_spec() { return ParabolaSpec{}; }
+// Calibrated by examples/calibrate_trajectories.cpp against the paper's feedback-only rows
+// (Table II for the triangle, Table IV for the parabola), with 0.2 s ramps and 0.1 s of rest at
+// each end; values rounded to four significant digits (docs/trajectories.md).
+TriangleSpec default_triangle_spec() {
+  TriangleSpec s;
+  s.motion.length_um = 172.1;
+  s.motion.speed_um_s = 30.16;
+  s.motion.accel_time_s = 0.2;
+  s.motion.dwell_s = 0.1;
+  s.height_um = 81.22;
+  s.round_um = 8.6;  // 5% of the length
+  return s;
+}
+
+ParabolaSpec default_parabola_spec() {
+  ParabolaSpec s;
+  s.motion.length_um = 153.5;
+  s.motion.speed_um_s = 43.39;
+  s.motion.accel_time_s = 0.2;
+  s.motion.dwell_s = 0.1;
+  s.height_um = 106.8;
+  return s;
+}
 
 Trajectory make_graph_trajectory(const std::string& name, std::shared_ptr<const GraphShape> shape,
                                  const MotionProfile& motion, double ts_s) {

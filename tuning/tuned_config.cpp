@@ -1,0 +1,216 @@
+#include "tuning/tuned_config.hpp"
+
+#include <cmath>
+#include <ctime>
+#include <iomanip>
+#include <sstream>
+
+#include "pdilc/atomic_file.hpp"
+#include "pdilc/error.hpp"
+#include "pdilc/toml_fields.hpp"
+#include "plants/stage_file.hpp"
+
+namespace pdilc {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << std::setprecision(17) << v;
+  std::string s = os.str();
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') { out += "\\n"; continue; }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string array(const std::vector<double>& v) {
+  std::ostringstream os;
+  os << "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) os << (i % 8 == 0 ? ",\n  " : ", ");
+    os << num(v[i]);
+  }
+  os << "]";
+  return os.str();
+}
+
+std::string now_utc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+void TunedConfig::validate() const {
+  stage.validate();
+  learning.validate();
+  require(learning.controller != ControllerKind::fb, "tuned config: learning.controller = fb: expected tdilc or pdilc");
+  for (int a = 0; a < 2; ++a) {
+    const std::string axis = Stage::axis_name(a);
+    require(!feedforward[a].empty(), "tuned config: feedforward.", axis, ": empty table");
+    for (std::size_t i = 0; i < feedforward[a].size(); ++i)
+      require(std::isfinite(feedforward[a][i]), "tuned config: feedforward.", axis, "[", i, "] is not finite");
+    require(std::isfinite(certificate[a].spectral_radius) && std::isfinite(certificate[a].norm2) &&
+                std::isfinite(certificate[a].freq_sup),
+            "tuned config: certificate.", axis, ": not finite");
+  }
+  require(feedforward[0].size() == feedforward[1].size(), "tuned config: feedforward.x has ", feedforward[0].size(),
+          " entries and feedforward.y ", feedforward[1].size(), ": expected the same length");
+  if (learning.controller == ControllerKind::pdilc) {
+    require(std::isfinite(grid.dx) && grid.dx > 0.0, "tuned config: feedforward.dx_um = ", grid.dx, ": expected > 0");
+    require(grid.nodes == feedforward[0].size(), "tuned config: feedforward.nodes = ", grid.nodes, " but the tables have ",
+            feedforward[0].size(), " entries");
+  }
+  for (double v : {rms_x, rms_y, rms_contour, baseline_rms_contour})
+    require(std::isfinite(v) && v >= 0.0, "tuned config: result: an RMS value is ", v, ": expected finite and >= 0");
+}
+
+std::string tuned_config_to_toml(const TunedConfig& c) {
+  c.validate();
+  const auto& L = c.learning;
+  std::ostringstream os;
+  os << "# pdilc tuned configuration (read by `pdilc export`). Units: position [µm], time [s],\n"
+     << "# controller output [input units]; feedforward tables as applied in the tuned run.\n"
+     << "kind = " << quoted(TunedConfig::kKind) << "\nversion = " << TunedConfig::kVersion
+     << "\ncreated = " << quoted(c.created) << "\nnotes = " << quoted(c.notes) << "\n\n";
+  os << "[scenario]\ntrajectory = " << quoted(c.trajectory) << "\ndescription = " << quoted(c.trajectory_description)
+     << "\nintegrator = " << quoted(c.integrator) << "\n\n";
+  os << "[learning]\ncontroller = " << quoted(to_string(L.controller)) << "\narchitecture = "
+     << quoted(to_string(L.architecture)) << "\nq = " << quoted(L.q.to_string()) << "\nlead = " << L.lead
+     << "\niterations = " << L.iterations << "\nmaster = " << quoted(L.master == 0 ? "x" : "y") << "\n";
+  if (L.dx_um) os << "dx_um = " << num(*L.dx_um) << "\n";
+  os << "\n[result]\nrms_x = " << num(c.rms_x) << "\nrms_y = " << num(c.rms_y) << "\nrms_contour = " << num(c.rms_contour)
+     << "\nbaseline_rms_contour = " << num(c.baseline_rms_contour) << "\n";
+  for (int a = 0; a < 2; ++a)
+    os << "\n[result.certificate." << Stage::axis_name(a) << "]\nspectral_radius = " << num(c.certificate[a].spectral_radius)
+       << "\nnorm2 = " << num(c.certificate[a].norm2) << "\nfreq_sup = " << num(c.certificate[a].freq_sup) << "\n";
+  os << "\n" << stage_to_toml(c.stage, "stage") << "\n";
+  os << "[feedforward]\n";
+  if (L.controller == ControllerKind::pdilc)
+    os << "index = \"master_position\"\nx0_um = " << num(c.grid.x0) << "\ndx_um = " << num(c.grid.dx)
+       << "\nnodes = " << c.grid.nodes << "\n";
+  else
+    os << "index = \"time\"\nts_s = " << num(c.stage.ts_s) << "\nsamples = " << c.feedforward[0].size() << "\n";
+  os << "x = " << array(c.feedforward[0]) << "\ny = " << array(c.feedforward[1]) << "\n";
+  return os.str();
+}
+
+void write_tuned_config(const std::string& path, const TunedConfig& c) {
+  write_file_atomic(path, tuned_config_to_toml(c));
+}
+
+TunedConfig parse_tuned_config(const std::string& text, const std::string& name) {
+  const TomlValue doc = parse_toml_text(text, name);
+  const TomlTable root(doc, "");
+  if (root.string_or("kind", "") != TunedConfig::kKind)
+    fail(name, ": not a pdilc tuned config (expected kind = \"", TunedConfig::kKind,
+         "\" as written by `pdilc tune`)");
+  root.allow_only({"kind", "version", "created", "notes", "scenario", "learning", "result", "stage", "feedforward"});
+  const long version = root.integer_or("version", 0);
+  if (version != TunedConfig::kVersion)
+    root.fail_at("version", "expected " + std::to_string(TunedConfig::kVersion) + ", got " + std::to_string(version));
+  TunedConfig c;
+  c.created = root.string_or("created", "");
+  c.notes = root.string_or("notes", "");
+  const TomlTable sc = root.table("scenario");
+  sc.allow_only({"trajectory", "description", "integrator"});
+  c.trajectory = sc.string_or("trajectory", "triangle");
+  c.trajectory_description = sc.string_or("description", "");
+  c.integrator = sc.string_or("integrator", "exact");
+  const TomlTable l = root.table("learning");
+  l.allow_only({"controller", "architecture", "q", "lead", "iterations", "master", "dx_um"});
+  try {
+    c.learning.controller = parse_controller(l.string_or("controller", ""));
+    c.learning.architecture = parse_architecture(l.string_or("architecture", "parallel"));
+    c.learning.q = QFilterSpec::parse(l.string_or("q", "none"));
+  } catch (const Error& e) {
+    fail(toml_where(l.value()), ": learning: ", e.what());
+  }
+  c.learning.lead = static_cast<int>(l.integer_or("lead", 1));
+  c.learning.iterations = static_cast<int>(l.integer_or("iterations", 100));
+  const std::string m = l.string_or("master", "x");
+  if (m != "x" && m != "y") l.fail_at("master", "expected \"x\" or \"y\"");
+  c.learning.master = m == "x" ? 0 : 1;
+  c.learning.dx_um = l.optional_number("dx_um");
+  const TomlTable r = root.table("result");
+  r.allow_only({"rms_x", "rms_y", "rms_contour", "baseline_rms_contour", "certificate"});
+  c.rms_x = r.number("rms_x");
+  c.rms_y = r.number("rms_y");
+  c.rms_contour = r.number("rms_contour");
+  c.baseline_rms_contour = r.number("baseline_rms_contour");
+  const TomlTable cert = r.table("certificate");
+  cert.allow_only({"x", "y"});
+  for (int a = 0; a < 2; ++a) {
+    const TomlTable t = cert.table(Stage::axis_name(a));
+    t.allow_only({"spectral_radius", "norm2", "freq_sup"});
+    c.certificate[a] = {t.number("spectral_radius"), t.number("norm2"), t.number("freq_sup")};
+  }
+  c.stage = stage_from_table(root.table("stage"));
+  const TomlTable ff = root.table("feedforward");
+  ff.allow_only({"index", "x0_um", "dx_um", "nodes", "ts_s", "samples", "x", "y"});
+  const std::string index = ff.string_or("index", "");
+  const bool pd = c.learning.controller == ControllerKind::pdilc;
+  if (index != (pd ? "master_position" : "time"))
+    ff.fail_at("index", std::string("expected \"") + (pd ? "master_position" : "time") + "\" for a " +
+                            to_string(c.learning.controller) + " config");
+  c.feedforward[0] = ff.numbers("x");
+  c.feedforward[1] = ff.numbers("y");
+  if (pd) {
+    c.grid.x0 = ff.number("x0_um");
+    c.grid.dx = ff.number("dx_um");
+    const long nodes = ff.integer_or("nodes", -1);
+    if (nodes < 2) ff.fail_at("nodes", "expected an integer >= 2");
+    c.grid.nodes = static_cast<std::size_t>(nodes);
+  } else {
+    const double ts = ff.number("ts_s");
+    if (std::abs(ts - c.stage.ts_s) > 1e-12 * c.stage.ts_s)
+      ff.fail_at("ts_s", "the table's sample time differs from the stage's ts_s");
+  }
+  try {
+    c.validate();
+  } catch (const Error& e) {
+    fail(name, ": ", e.what());
+  }
+  return c;
+}
+
+TunedConfig load_tuned_config(const std::string& path) { return parse_tuned_config(read_file(path), path); }
+
+TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr, const LearningSettings& settings,
+                              const LearningSetup& setup, const LearningRun& run) {
+  require(setup.controller != ControllerKind::fb, "make_tuned_config: a feedback-only run has no learned feedforward");
+  TunedConfig c;
+  c.created = now_utc();
+  c.trajectory = tr.name;
+  c.trajectory_description = tr.description;
+  c.stage = stage;
+  c.stage.x.learning = setup.gains[0];
+  c.stage.y.learning = setup.gains[1];
+  c.learning = settings;
+  c.learning.gains_x.reset();
+  c.learning.gains_y.reset();
+  if (setup.controller == ControllerKind::pdilc) {
+    c.learning.dx_um = setup.grid.dx;
+    c.grid = setup.grid;
+  }
+  for (int a = 0; a < 2; ++a) c.feedforward[a] = run.learned[a];
+  const auto& f = run.final_record();
+  c.rms_x = f.rms_x;
+  c.rms_y = f.rms_y;
+  c.rms_contour = f.rms_contour;
+  return c;
+}
+
+}  // namespace pdilc

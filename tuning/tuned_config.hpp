@@ -1,0 +1,59 @@
+#pragma once
+// A tuned configuration: what `pdilc tune` writes and `pdilc export` reads. One self-contained
+// TOML file: the stage with its tuned feedback and learning gains, the learning settings, the
+// scenario it was tuned on, the learned feedforward tables of the tuned run's last iteration,
+// and the numbers that certify it.
+#include <string>
+#include <vector>
+
+#include "pdilc/learning_run.hpp"
+#include "pdilc/learning_setup.hpp"
+#include "plants/stage.hpp"
+
+namespace pdilc {
+
+struct AxisCertificate {
+  double spectral_radius = 0.0;  // ρ of eq. (23)
+  double norm2 = 0.0;            // induced 2-norm σ̄ of the learning iteration
+  double freq_sup = 0.0;         // sup_w |Q (1 - L H)|
+};
+
+struct TunedConfig {
+  static constexpr const char* kKind = "pdilc-tuned-config";
+  static constexpr int kVersion = 1;
+
+  std::string created;                 // UTC time stamp
+  std::string trajectory = "triangle"; // built-in name or CSV path the config was tuned on
+  std::string trajectory_description;
+  std::string integrator = "exact";
+  Stage stage;                         // tuned [x|y.feedback] and [x|y.learning]
+  LearningSettings learning;           // controller, architecture, Q, lead, Δx, master, iterations
+  // Learned feedforward applied in the tuned run's last iteration [input units, or µm of
+  // reference offset for the serial architecture]: TDILC time-indexed from t = 0 at stage.ts_s;
+  // PDILC indexed by the nodes of `grid`, zero-order hold per cell.
+  std::vector<double> feedforward[2];
+  PositionGrid grid;                   // PDILC only
+  // Outcomes of the tuned run on the scenario [µm].
+  double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;
+  double baseline_rms_contour = 0.0;   // the paper's gains on the same scenario and budget
+  AxisCertificate certificate[2];
+  std::string notes;
+
+  // Throws pdilc::Error naming the field on any inconsistency (sizes, non-finite values, ...).
+  void validate() const;
+};
+
+std::string tuned_config_to_toml(const TunedConfig& c);
+// Atomic: a tuned config is never written half.
+void write_tuned_config(const std::string& path, const TunedConfig& c);
+// Throws "FILE: not a pdilc tuned config ..." for any other TOML document (a stage file, say),
+// and FILE:LINE: field: ... for a malformed one.
+TunedConfig load_tuned_config(const std::string& path);
+TunedConfig parse_tuned_config(const std::string& text, const std::string& name);
+
+// The config of a finished learning run (the tuner's result, or any run).
+TunedConfig make_tuned_config(const Stage& stage, const Trajectory& trajectory,
+                              const LearningSettings& settings, const LearningSetup& setup,
+                              const LearningRun& run);
+
+}  // namespace pdilc

@@ -1,0 +1,257 @@
+#include "identification/fit_report.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "pdilc/error.hpp"
+#include "pdilc/toml_fields.hpp"
+#include "plants/stage_file.hpp"
+
+namespace pdilc::ident {
+namespace {
+
+std::string num(double v, int precision = 6) {
+  std::ostringstream os;
+  os << std::setprecision(precision) << v;
+  return os.str();
+}
+
+std::string list(const std::vector<double>& v, int precision = 6) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i], precision);
+  return s + "]";
+}
+
+// TOML float: 17 significant digits, always with a '.' or an exponent.
+std::string toml_num(double v) {
+  require(std::isfinite(v), "identified axis file: refusing to write a non-finite number");
+  std::string s = num(v, 17);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+std::string toml_list(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + toml_num(v[i]);
+  return s + "]";
+}
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// s-polynomial in readable form: "6.9e-05 s^2 - 0.1402 s + 5.291".
+std::string poly_text(const std::vector<double>& c) {
+  std::ostringstream os;
+  os << std::setprecision(5);
+  const int deg = static_cast<int>(c.size()) - 1;
+  bool first = true;
+  for (int i = 0; i <= deg; ++i) {
+    const double v = c[static_cast<size_t>(i)];
+    if (v == 0.0 && deg > 0) continue;
+    const int p = deg - i;
+    if (first) {
+      if (v < 0) os << "-";
+    } else {
+      os << (v < 0 ? " - " : " + ");
+    }
+    const double a = std::abs(v);
+    if (!(a == 1.0 && p > 0)) os << a << (p > 0 ? " " : "");
+    if (p > 1) os << "s^" << p;
+    if (p == 1) os << "s";
+    first = false;
+  }
+  return os.str();
+}
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json complex_list(const std::vector<std::complex<double>>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& c : v) a.push_back({finite_or_null(c.real()), finite_or_null(c.imag())});
+  return a;
+}
+
+}  // namespace
+
+const char* status_name(FitStatus s) {
+  switch (s) {
+    case FitStatus::kConverged: return "converged";
+    case FitStatus::kNotConverged: return "not converged";
+    case FitStatus::kUnstable: return "unstable";
+  }
+  return "?";
+}
+
+int FitReport::delay_samples_rounded() const { return static_cast<int>(std::lround(delay_s / ts_s)); }
+
+bool FitReport::delay_is_whole_samples() const {
+  return std::abs(delay_s / ts_s - std::round(delay_s / ts_s)) <= 1e-6;
+}
+
+std::complex<double> frequency_response(const TransferFunction& tf, double delay_s, double f_hz) {
+  const double w = 2.0 * M_PI * f_hz;
+  return tf.eval({0.0, w}) * std::exp(std::complex<double>(0.0, -w * delay_s));
+}
+
+std::string FitReport::summary() const {
+  std::ostringstream os;
+  os << std::setprecision(6);
+  os << "identified " << source << " (" << samples << " samples, Ts = " << ts_s << " s, "
+     << num(ts_s * static_cast<double>(samples), 4) << " s)\n";
+  if (!comparison.empty()) {
+    os << "orders compared by " << criterion_name(criterion) << " (lower is better):\n";
+    os << "     m  n  params        fit %        " << criterion_name(criterion) << "   status\n";
+    for (const auto& c : comparison) {
+      const bool chosen = c.orders == orders && usable();
+      os << (chosen ? "  -> " : "     ") << c.orders.num_order << "  " << c.orders.den_order << "  "
+         << std::setw(6) << c.parameters << "  " << std::setw(11) << std::fixed << std::setprecision(4)
+         << c.fit_percent << "  " << std::setw(11) << std::setprecision(1) << c.criterion << "   "
+         << status_name(c.status) << "\n"
+         << std::defaultfloat << std::setprecision(6);
+    }
+  }
+  os << "model (m = " << orders.num_order << ", n = " << orders.den_order << "):\n";
+  os << "  G(s) = (" << poly_text(model.num) << ") / (" << poly_text(model.den) << ")";
+  if (delay_s != 0.0) os << " e^(-" << num(delay_s, 6) << " s)";
+  os << "\n";
+  os << "  num    = " << list(model.num, 7);
+  if (!num_stddev.empty()) os << "   stddev " << list(num_stddev, 3);
+  os << "\n  den    = " << list(model.den, 7);
+  if (!den_stddev.empty()) os << "   stddev " << list(den_stddev, 3);
+  os << "\n  delay  = " << num(delay_s, 6) << " s (" << num(delay_s / ts_s, 5) << " samples, "
+     << (delay_mode == DelayMode::kAuto ? "estimated" : delay_mode == DelayMode::kFixed ? "given" : "none") << ")";
+  if (delay_stddev_s) os << "   stddev " << num(*delay_stddev_s, 3) << " s";
+  os << "\n  offset = " << num(offset, 7);
+  if (offset_stddev) os << "   stddev " << num(*offset_stddev, 3);
+  os << "\n  fit    = " << std::fixed << std::setprecision(3) << fit_percent << " %" << std::defaultfloat
+     << std::setprecision(6) << "   residual std " << num(residual_std, 4) << "   AIC " << std::fixed
+     << std::setprecision(1) << aic << "   BIC " << bic << std::defaultfloat << std::setprecision(6) << "\n";
+  os << "  DC gain " << num(dc_gain, 6) << "   poles " << format_complex_list(poles, 5) << "   zeros "
+     << (zeros.empty() ? std::string("none") : format_complex_list(zeros, 5)) << "   "
+     << (stable ? "stable" : "NOT stable") << "\n";
+  if (!covariance_message.empty()) os << "  stddev: " << covariance_message << "\n";
+  os << "status: " << status_name(status) << " (" << message << "; " << iterations << " Ceres iterations, best of "
+     << starts << " start" << (starts == 1 ? "" : "s") << ", winning start: " << start_origin << ")\n";
+  for (const auto& w : warnings) os << "warning: " << w << "\n";
+  return os.str();
+}
+
+nlohmann::json FitReport::to_json() const {
+  nlohmann::json j;
+  j["status"] = status_name(status);
+  j["usable"] = usable();
+  j["message"] = message;
+  j["source"] = source;
+  j["ts_s"] = ts_s;
+  j["samples"] = samples;
+  j["orders"] = {{"num", orders.num_order}, {"den", orders.den_order}};
+  j["num"] = model.num;
+  j["den"] = model.den;
+  j["delay_s"] = finite_or_null(delay_s);
+  j["delay_mode"] = delay_mode == DelayMode::kAuto ? "auto" : delay_mode == DelayMode::kFixed ? "fixed" : "none";
+  j["offset"] = finite_or_null(offset);
+  j["fit_percent"] = finite_or_null(fit_percent);
+  j["residual_std"] = finite_or_null(residual_std);
+  j["sse"] = finite_or_null(sse);
+  j["parameters"] = parameters;
+  j["aic"] = finite_or_null(aic);
+  j["bic"] = finite_or_null(bic);
+  nlohmann::json sd;
+  if (!num_stddev.empty()) {
+    sd["num"] = num_stddev;
+    sd["den"] = den_stddev;
+    sd["delay_s"] = delay_stddev_s ? nlohmann::json(*delay_stddev_s) : nlohmann::json();
+    sd["offset"] = offset_stddev ? nlohmann::json(*offset_stddev) : nlohmann::json();
+  } else {
+    sd["num"] = nullptr;
+    sd["den"] = nullptr;
+    sd["delay_s"] = nullptr;
+    sd["offset"] = nullptr;
+    sd["unavailable"] = covariance_message;
+  }
+  j["stddev"] = sd;
+  j["dc_gain"] = finite_or_null(dc_gain);
+  j["poles"] = complex_list(poles);
+  j["zeros"] = complex_list(zeros);
+  j["stable"] = stable;
+  nlohmann::json cmp = nlohmann::json::array();
+  for (const auto& c : comparison)
+    cmp.push_back({{"num_order", c.orders.num_order}, {"den_order", c.orders.den_order},
+                   {"parameters", c.parameters}, {"fit_percent", finite_or_null(c.fit_percent)},
+                   {"sse", finite_or_null(c.sse)}, {criterion_name(criterion), finite_or_null(c.criterion)},
+                   {"status", status_name(c.status)}});
+  j["comparison"] = cmp;
+  if (!comparison.empty()) j["criterion"] = criterion_name(criterion);
+  j["warnings"] = warnings;
+  j["iterations"] = iterations;
+  j["starts"] = starts;
+  return j;
+}
+
+std::string identified_axis_toml(const FitReport& r, const AxisModel* gains) {
+  require(r.usable(), r.source, ": the fit is ", status_name(r.status), " (", r.message,
+          "): no axis file written");
+  require(r.delay_is_whole_samples(), r.source, ": the delay ", r.delay_s,
+          " s is not a whole number of samples (Ts = ", r.ts_s,
+          " s): refit with the rounded delay before writing an axis file");
+  std::ostringstream os;
+  os << "# pdilc stage axis identified by `pdilc identify` from " << r.source << "\n";
+  os << "# G(s) = (" << poly_text(r.model.num) << ") / (" << poly_text(r.model.den) << ")";
+  if (r.delay_s != 0.0) os << " e^(-" << num(r.delay_s) << " s)";
+  os << "\n# fit " << num(r.fit_percent, 6) << " % over " << r.samples << " samples at Ts = " << r.ts_s << " s\n";
+  os << "# Use it as an axis of a stage (pdilc simulate); the numbers under [identified] are informational.\n";
+  os << "num = " << toml_list(r.model.num) << "\n";
+  os << "den = " << toml_list(r.model.den) << "\n";
+  os << "delay_samples = " << r.delay_samples_rounded() << "   # whole samples at Ts = " << r.ts_s << " s\n";
+  os << "offset = " << toml_num(r.offset) << "   # resting output in the log [µm] (informational)\n";
+  if (gains) {
+    os << "\n[feedback]\nkp = " << toml_num(gains->feedback.kp) << "\nki = " << toml_num(gains->feedback.ki)
+       << "\nkd = " << toml_num(gains->feedback.kd) << "\n";
+    os << "\n[learning]\nkp = " << toml_num(gains->learning.kp) << "\nki = " << toml_num(gains->learning.ki)
+       << "\nkd = " << toml_num(gains->learning.kd) << "\n";
+  }
+  os << "\n[identified]\n";
+  os << "tool = \"pdilc identify\"\n";
+  os << "source = " << toml_string(r.source) << "\n";
+  os << "ts_s = " << toml_num(r.ts_s) << "\n";
+  os << "samples = " << r.samples << "\n";
+  os << "num_order = " << r.orders.num_order << "\n";
+  os << "den_order = " << r.orders.den_order << "\n";
+  os << "fit_percent = " << toml_num(r.fit_percent) << "\n";
+  os << "residual_std = " << toml_num(r.residual_std) << "\n";
+  os << "delay_s_estimate = " << toml_num(r.delay_s) << "\n";
+  os << "dc_gain = " << toml_num(r.dc_gain) << "\n";
+  if (!r.num_stddev.empty()) {
+    os << "stddev_num = " << toml_list(r.num_stddev) << "\n";
+    os << "stddev_den = " << toml_list(r.den_stddev) << "\n";
+    if (r.delay_stddev_s) os << "stddev_delay_s = " << toml_num(*r.delay_stddev_s) << "\n";
+    if (r.offset_stddev) os << "stddev_offset = " << toml_num(*r.offset_stddev) << "\n";
+  }
+  for (const auto& w : r.warnings) os << "# warning: " << w << "\n";
+  return os.str();
+}
+
+AxisModel load_identified_axis(const std::string& path) {
+  const TomlValue doc = parse_toml_file(path);
+  const TomlTable root(doc, "");
+  const auto id = root.optional_table("identified");
+  if (!id) root.fail_at("identified", "missing: not an axis file written by `pdilc identify`");
+  const double ts = id->number("ts_s");
+  if (!(ts > 0.0)) id->fail_at("ts_s", "expected a sample period > 0 [s]");
+  AxisModel axis = axis_from_toml(root, ts);
+  try {
+    axis.validate(path);
+  } catch (const Error& e) {
+    fail(toml_where(doc), ": ", e.what());
+  }
+  require(axis.plant.is_stable(), path, ": the plant is not stable (poles ",
+          format_complex_list(axis.plant.poles()), ")");
+  return axis;
+}
+
+}  // namespace pdilc::ident

@@ -1,0 +1,104 @@
+#pragma once
+// The outcome of an identification (issue 4, "Report"): a value, never an exception. Whether
+// the fit converged and is usable is its status; the model is reported as
+//   G(s) = (b_m s^m + ... + b_0) / (s^n + a_{n-1} s^{n-1} + ... + a_0) e^{-s tau}
+// (den monic, descending powers), with the fit percent (NRMSE)
+//   fit = 100 (1 - ||y - y^|| / ||y - mean(y)||),
+// standard deviations from Ceres' covariance scaled by the residual variance, DC gain, poles,
+// zeros and stability.
+#include <complex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "identification/model_parameterisation.hpp"
+#include "identification/order_selection.hpp"
+#include "plants/stage.hpp"
+
+namespace pdilc::ident {
+
+enum class FitStatus {
+  kConverged,     // Ceres converged to a stable model: usable
+  kNotConverged,  // Ceres stopped without converging (iteration limit, failure)
+  kUnstable,      // the fit drove a pole onto (or past) the stability boundary
+};
+const char* status_name(FitStatus s);
+
+enum class DelayMode { kNone, kFixed, kAuto };
+
+// One row of the `--orders auto` comparison.
+struct OrderComparison {
+  ModelOrders orders;
+  int parameters = 0;
+  double sse = 0.0;
+  double fit_percent = 0.0;
+  double criterion = 0.0;  // AIC or BIC, see FitReport::criterion
+  FitStatus status = FitStatus::kNotConverged;
+};
+
+struct FitReport {
+  FitStatus status = FitStatus::kNotConverged;
+  std::string message;  // why, in one sentence
+
+  // The log.
+  std::string source;
+  double ts_s = 0.0;
+  std::size_t samples = 0;
+
+  // The model.
+  ModelOrders orders;
+  DelayMode delay_mode = DelayMode::kNone;
+  TransferFunction model;      // den monic, descending powers
+  double delay_s = 0.0;        // [s], may be a fraction of a sample
+  double offset = 0.0;         // resting output [µm]
+  int parameters = 0;          // fitted parameters (numerator, denominator, offset, delay)
+
+  // Quality.
+  double fit_percent = 0.0;
+  double sse = 0.0;            // sum of squared residuals [µm^2]
+  double residual_std = 0.0;   // sqrt(SSE / (N - p)) [µm]
+  double aic = 0.0, bic = 0.0;
+  Criterion criterion = Criterion::kBic;
+
+  // Standard deviations (empty / nullopt when the covariance is unavailable).
+  std::vector<double> num_stddev;  // like model.num
+  std::vector<double> den_stddev;  // like model.den (0 for the monic leading 1)
+  std::optional<double> delay_stddev_s, offset_stddev;
+  std::string covariance_message;
+
+  // Properties of the model.
+  double dc_gain = 0.0;
+  std::vector<std::complex<double>> poles, zeros;
+  bool stable = false;
+
+  std::vector<OrderComparison> comparison;  // filled by --orders auto
+  std::vector<std::string> warnings;
+  std::vector<double> fitted;               // y^ on the log's samples [µm]
+
+  int iterations = 0;       // Ceres iterations of the winning start
+  int starts = 0;           // starts refined by Ceres
+  std::string start_origin; // where the winning start came from ("grid", "arx")
+
+  bool usable() const { return status == FitStatus::kConverged; }
+  // Whole samples of delay for a stage file and whether rounding was needed.
+  int delay_samples_rounded() const;
+  bool delay_is_whole_samples() const;
+
+  std::string summary() const;      // multi-line human report
+  nlohmann::json to_json() const;   // finite numbers only
+};
+
+// Frequency response of the identified model at f [Hz] (delay included).
+std::complex<double> frequency_response(const TransferFunction& tf, double delay_s, double f_hz);
+
+// Stage-axis TOML (root-level num, den, delay_samples, offset, plus [identified]) for a usable
+// report whose delay is a whole number of samples; `gains` copies feedback/learning gains from
+// a stage axis. Throws pdilc::Error otherwise. The text loads with axis_from_toml().
+std::string identified_axis_toml(const FitReport& report, const AxisModel* gains = nullptr);
+
+// Checks an axis file written by identified_axis_toml: it parses, axis_from_toml accepts it,
+// the plant validates and is stable. Returns the axis; throws naming the file otherwise.
+AxisModel load_identified_axis(const std::string& path);
+
+}  // namespace pdilc::ident

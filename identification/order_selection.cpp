@@ -1,0 +1,31 @@
+#include "identification/order_selection.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pdilc/error.hpp"
+
+namespace pdilc::ident {
+
+Criterion parse_criterion(const std::string& text) {
+  if (text == "bic") return Criterion::kBic;
+  if (text == "aic") return Criterion::kAic;
+  fail("--criterion \"", text, "\": expected bic or aic");
+}
+
+const char* criterion_name(Criterion c) { return c == Criterion::kBic ? "BIC" : "AIC"; }
+
+double information_criterion(Criterion c, double sse, int samples, int parameters) {
+  const double N = samples;
+  const double fit_term = N * std::log(std::max(sse, 1e-300) / N);
+  return fit_term + (c == Criterion::kBic ? parameters * std::log(N) : 2.0 * parameters);
+}
+
+std::vector<ModelOrders> candidate_orders(int max_den_order) {
+  std::vector<ModelOrders> v;
+  for (int n = 1; n <= max_den_order; ++n)
+    for (int m = 0; m <= n; ++m) v.push_back({m, n});
+  return v;
+}
+
+}  // namespace pdilc::ident

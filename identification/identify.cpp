@@ -143,17 +143,23 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     max_delay = static_cast<int>(std::ceil(fixed_delay));
   }
 
+  // Phase 1: score many candidate denominators by the projected cost (cheap, no Ceres).
   ScreeningOptions so;
-  so.keep = opt.starts;
+  so.keep = std::max(2 * opt.starts, 6);
   so.use_grid = opt.start_strategy == StartStrategy::kScreened;
   so.use_arx = true;
-  auto starts = screen_starts(log, orders, delays, so);
+  if (!so.use_grid) so.keep = 1;
+  const auto starts = screen_starts(log, orders, delays, so);
   require(!starts.empty(), log.name, ": no usable starting point for m = ", orders.num_order, ", n = ",
           orders.den_order, " (the linear start problems are singular: is the input exciting?)");
 
-  CeresFitResult best;
-  bool have = false;
-  std::string origin;
+  // Phase 2: a few Levenberg-Marquardt iterations from each: a resonance or a slow pole that the
+  // coarse grid only brackets moves into its basin here, and wrong basins show their cost.
+  struct Probe {
+    CeresFitResult fit;
+    std::string origin;
+  };
+  std::vector<Probe> probes;
   for (const auto& s : starts) {
     const double w_s = pole_scale(s.poles);
     const auto a = scaled_den(s.poles, w_s);
@@ -169,12 +175,35 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     if (L.free_delay) theta.push_back(d0);
     CeresFitOptions co = opt.ceres;
     co.covariance = false;
-    CeresFitResult fr = ceres_fit(log, L, w_s, fixed_delay, max_delay + 1.0, theta, co);
+    co.max_iterations = std::min(opt.ceres.max_iterations, 6);
+    probes.push_back({ceres_fit(log, L, w_s, fixed_delay, max_delay + 1.0, theta, co), s.origin});
+  }
+  std::sort(probes.begin(), probes.end(), [](const Probe& a, const Probe& b) { return a.fit.sse < b.fit.sse; });
+
+  // Phase 3: the best probes to convergence. When the best already sits at the noise floor
+  // (SSE ~ N sigma^2 with sigma from the log's second differences) it is in the global basin
+  // and the others are not worth refining.
+  const double floor_sse = static_cast<double>(N) * facts.noise_std * facts.noise_std;
+  CeresFitResult best;
+  bool have = false;
+  std::string origin;
+  int refined = 0;
+  for (size_t i = 0; i < probes.size() && refined < opt.starts; ++i) {
+    if (i > 0 && probes[0].fit.sse < 1.3 * floor_sse) break;
+    CeresFitOptions co = opt.ceres;
+    co.covariance = false;
+    CeresFitResult fr = probes[i].fit;
+    if (!fr.converged) {
+      const int used = fr.iterations;
+      fr = ceres_fit(log, L, fr.w_s, fixed_delay, max_delay + 1.0, fr.theta, co);
+      fr.iterations += used;
+    }
+    ++refined;
     const bool better = !have || (fr.converged && !best.converged) ||
                         (fr.converged == best.converged && fr.sse < best.sse);
     if (better) {
       best = fr;
-      origin = s.origin;
+      origin = probes[i].origin;
       have = true;
     }
   }
@@ -185,7 +214,7 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     best = ceres_fit(log, L, best.w_s, fixed_delay, max_delay + 1.0, best.theta, opt.ceres);
     best.iterations += iterations;
   }
-  return make_report(log, opt, best, static_cast<int>(starts.size()), origin);
+  return make_report(log, opt, best, refined, origin);
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
 #include "identification/ceres_fit.hpp"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 
 #include <cmath>
 #include <memory>
+#include <mutex>
 
 #include "identification/discrete_recursion.hpp"
 #include "pdilc/error.hpp"
@@ -22,7 +24,8 @@ struct OutputErrorResidual {
   template <typename T>
   bool operator()(const T* theta, T* residuals) const {
     const int N = static_cast<int>(log->size());
-    if (!predict(layout, theta, h, fixed_delay, max_delay, log->u.data(), N, residuals)) return false;
+    if (!predict(layout, theta, h, fixed_delay, max_delay, log->u.data(), N, residuals))
+      return false;
     for (int k = 0; k < N; ++k) {
       residuals[k] = log->y[static_cast<size_t>(k)] - residuals[k];
       if (!std::isfinite(scalar_part(residuals[k]))) return false;
@@ -48,72 +51,114 @@ ceres::CostFunction* make_cost(const OutputErrorResidual& r) {
 
 ceres::CostFunction* make_cost_dynamic(const OutputErrorResidual& r, int p) {
   switch (p) {
-    case 3: return make_cost<3>(r);
-    case 4: return make_cost<4>(r);
-    case 5: return make_cost<5>(r);
-    case 6: return make_cost<6>(r);
-    case 7: return make_cost<7>(r);
-    case 8: return make_cost<8>(r);
-    case 9: return make_cost<9>(r);
-    case 10: return make_cost<10>(r);
-    case 11: return make_cost<11>(r);
-    case 12: return make_cost<12>(r);
-    case 13: return make_cost<13>(r);
-    case 14: return make_cost<14>(r);
-    case 15: return make_cost<15>(r);
-    case 16: return make_cost<16>(r);
-    default: fail("identification: ", p, " parameters: expected 3..16 (den order <= ", kMaxDenOrder, ")");
+    case 3:
+      return make_cost<3>(r);
+    case 4:
+      return make_cost<4>(r);
+    case 5:
+      return make_cost<5>(r);
+    case 6:
+      return make_cost<6>(r);
+    case 7:
+      return make_cost<7>(r);
+    case 8:
+      return make_cost<8>(r);
+    case 9:
+      return make_cost<9>(r);
+    case 10:
+      return make_cost<10>(r);
+    case 11:
+      return make_cost<11>(r);
+    case 12:
+      return make_cost<12>(r);
+    case 13:
+      return make_cost<13>(r);
+    case 14:
+      return make_cost<14>(r);
+    case 15:
+      return make_cost<15>(r);
+    case 16:
+      return make_cost<16>(r);
+    default:
+      fail("identification: ", p, " parameters: expected 3..16 (den order <= ", kMaxDenOrder, ")");
   }
 }
 
 // Jacobian dc/dtheta of the physical coefficients, by Jets.
 template <int P>
-std::vector<double> coefficient_jacobian_fixed(const CoefficientMap& map, const std::vector<double>& theta,
-                                               int nc) {
+std::vector<double> coefficient_jacobian_fixed(const CoefficientMap& map,
+                                               const std::vector<double>& theta, int nc) {
   using J = ceres::Jet<double, P>;
   std::vector<J> t(P), c(static_cast<size_t>(nc));
   for (int i = 0; i < P; ++i) t[static_cast<size_t>(i)] = J(theta[static_cast<size_t>(i)], i);
   map(t.data(), c.data());
   std::vector<double> jac(static_cast<size_t>(nc * P));
   for (int r = 0; r < nc; ++r)
-    for (int i = 0; i < P; ++i) jac[static_cast<size_t>(r * P + i)] = c[static_cast<size_t>(r)].v[i];
+    for (int i = 0; i < P; ++i)
+      jac[static_cast<size_t>(r * P + i)] = c[static_cast<size_t>(r)].v[i];
   return jac;
 }
 
-std::vector<double> coefficient_jacobian(const CoefficientMap& map, const std::vector<double>& theta, int nc) {
+std::vector<double> coefficient_jacobian(const CoefficientMap& map,
+                                         const std::vector<double>& theta, int nc) {
   switch (theta.size()) {
-    case 3: return coefficient_jacobian_fixed<3>(map, theta, nc);
-    case 4: return coefficient_jacobian_fixed<4>(map, theta, nc);
-    case 5: return coefficient_jacobian_fixed<5>(map, theta, nc);
-    case 6: return coefficient_jacobian_fixed<6>(map, theta, nc);
-    case 7: return coefficient_jacobian_fixed<7>(map, theta, nc);
-    case 8: return coefficient_jacobian_fixed<8>(map, theta, nc);
-    case 9: return coefficient_jacobian_fixed<9>(map, theta, nc);
-    case 10: return coefficient_jacobian_fixed<10>(map, theta, nc);
-    case 11: return coefficient_jacobian_fixed<11>(map, theta, nc);
-    case 12: return coefficient_jacobian_fixed<12>(map, theta, nc);
-    case 13: return coefficient_jacobian_fixed<13>(map, theta, nc);
-    case 14: return coefficient_jacobian_fixed<14>(map, theta, nc);
-    case 15: return coefficient_jacobian_fixed<15>(map, theta, nc);
-    case 16: return coefficient_jacobian_fixed<16>(map, theta, nc);
-    default: fail("identification: ", theta.size(), " parameters: expected 3..16");
+    case 3:
+      return coefficient_jacobian_fixed<3>(map, theta, nc);
+    case 4:
+      return coefficient_jacobian_fixed<4>(map, theta, nc);
+    case 5:
+      return coefficient_jacobian_fixed<5>(map, theta, nc);
+    case 6:
+      return coefficient_jacobian_fixed<6>(map, theta, nc);
+    case 7:
+      return coefficient_jacobian_fixed<7>(map, theta, nc);
+    case 8:
+      return coefficient_jacobian_fixed<8>(map, theta, nc);
+    case 9:
+      return coefficient_jacobian_fixed<9>(map, theta, nc);
+    case 10:
+      return coefficient_jacobian_fixed<10>(map, theta, nc);
+    case 11:
+      return coefficient_jacobian_fixed<11>(map, theta, nc);
+    case 12:
+      return coefficient_jacobian_fixed<12>(map, theta, nc);
+    case 13:
+      return coefficient_jacobian_fixed<13>(map, theta, nc);
+    case 14:
+      return coefficient_jacobian_fixed<14>(map, theta, nc);
+    case 15:
+      return coefficient_jacobian_fixed<15>(map, theta, nc);
+    case 16:
+      return coefficient_jacobian_fixed<16>(map, theta, nc);
+    default:
+      fail("identification: ", theta.size(), " parameters: expected 3..16");
   }
+}
+
+// Ceres reports through glog on stderr (e.g. a rank-deficient covariance); pdilc reports every
+// outcome in its FitReport instead, so glog is kept to fatal messages.
+void quiet_glog() {
+  static std::once_flag once;
+  std::call_once(once, [] { FLAGS_minloglevel = google::GLOG_FATAL; });
 }
 
 }  // namespace
 
 CeresFitResult ceres_fit(const IoLog& log, const ParameterLayout& layout, double w_s,
-                         double fixed_delay_samples, double max_delay_samples, std::vector<double> theta0,
-                         const CeresFitOptions& opt) {
+                         double fixed_delay_samples, double max_delay_samples,
+                         std::vector<double> theta0, const CeresFitOptions& opt) {
+  quiet_glog();
   const int p = layout.size();
-  require(static_cast<int>(theta0.size()) == p, "ceres_fit: theta0 has ", theta0.size(), " entries: expected ", p);
+  require(static_cast<int>(theta0.size()) == p, "ceres_fit: theta0 has ", theta0.size(),
+          " entries: expected ", p);
   CeresFitResult res;
   res.layout = layout;
   res.w_s = w_s;
   res.fixed_delay_samples = fixed_delay_samples;
   res.theta = std::move(theta0);
 
-  const OutputErrorResidual residual{&log, layout, w_s * log.ts_s, fixed_delay_samples, max_delay_samples};
+  const OutputErrorResidual residual{&log, layout, w_s * log.ts_s, fixed_delay_samples,
+                                     max_delay_samples};
   ceres::Problem::Options popt;
   popt.enable_fast_removal = false;
   ceres::Problem problem(popt);
@@ -145,7 +190,8 @@ CeresFitResult ceres_fit(const IoLog& log, const ParameterLayout& layout, double
     copt.null_space_rank = 0;
     copt.num_threads = 1;
     ceres::Covariance cov(copt);
-    std::vector<std::pair<const double*, const double*>> blocks{{res.theta.data(), res.theta.data()}};
+    std::vector<std::pair<const double*, const double*>> blocks{
+        {res.theta.data(), res.theta.data()}};
     // GetCovarianceBlock after a failed Compute() aborts (PITFALLS.md): check first.
     if (cov.Compute(blocks, &problem)) {
       std::vector<double> ct(static_cast<size_t>(p * p));
@@ -180,8 +226,8 @@ CeresFitResult ceres_fit(const IoLog& log, const ParameterLayout& layout, double
 
 std::vector<double> predicted_output(const IoLog& log, const CeresFitResult& fit) {
   std::vector<double> yhat(log.size());
-  const bool ok = predict(fit.layout, fit.theta.data(), fit.w_s * log.ts_s, fit.fixed_delay_samples, 1e300,
-                          log.u.data(), static_cast<int>(log.size()), yhat.data());
+  const bool ok = predict(fit.layout, fit.theta.data(), fit.w_s * log.ts_s, fit.fixed_delay_samples,
+                          1e300, log.u.data(), static_cast<int>(log.size()), yhat.data());
   require(ok, "predicted_output: parameters outside the model's domain");
   return yhat;
 }

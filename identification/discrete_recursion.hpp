@@ -91,7 +91,7 @@ AugMatrix<T> expm(AugMatrix<T> M) {
 template <typename T>
 struct DiscreteCandidate {
   int n = 0;
-  int d = 0;  // whole samples of delay
+  int d = 0;                                      // whole samples of delay
   std::array<T, kMaxDenOrder * kMaxDenOrder> Ad;  // row major n x n
   std::array<T, kMaxDenOrder> B1, B2, C;
   T D;
@@ -167,7 +167,8 @@ void simulate_candidate(const DiscreteCandidate<T>& dc, const T& offset, const d
     yhat[k] = yk;
     for (int i = 0; i < n; ++i) {
       T s = dc.B1[static_cast<size_t>(i)] * u1 + dc.B2[static_cast<size_t>(i)] * u2;
-      for (int j = 0; j < n; ++j) s += dc.Ad[static_cast<size_t>(i * n + j)] * x[static_cast<size_t>(j)];
+      for (int j = 0; j < n; ++j)
+        s += dc.Ad[static_cast<size_t>(i * n + j)] * x[static_cast<size_t>(j)];
       xn[static_cast<size_t>(i)] = s;
     }
     x = xn;

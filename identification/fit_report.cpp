@@ -68,7 +68,9 @@ std::string poly_text(const std::vector<double>& c) {
   return os.str();
 }
 
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 nlohmann::json complex_list(const std::vector<std::complex<double>>& v) {
   nlohmann::json a = nlohmann::json::array();
@@ -80,14 +82,19 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& v) {
 
 const char* status_name(FitStatus s) {
   switch (s) {
-    case FitStatus::kConverged: return "converged";
-    case FitStatus::kNotConverged: return "not converged";
-    case FitStatus::kUnstable: return "unstable";
+    case FitStatus::kConverged:
+      return "converged";
+    case FitStatus::kNotConverged:
+      return "not converged";
+    case FitStatus::kUnstable:
+      return "unstable";
   }
   return "?";
 }
 
-int FitReport::delay_samples_rounded() const { return static_cast<int>(std::lround(delay_s / ts_s)); }
+int FitReport::delay_samples_rounded() const {
+  return static_cast<int>(std::lround(delay_s / ts_s));
+}
 
 bool FitReport::delay_is_whole_samples() const {
   return std::abs(delay_s / ts_s - std::round(delay_s / ts_s)) <= 1e-6;
@@ -109,9 +116,9 @@ std::string FitReport::summary() const {
     for (const auto& c : comparison) {
       const bool chosen = c.orders == orders && usable();
       os << (chosen ? "  -> " : "     ") << c.orders.num_order << "  " << c.orders.den_order << "  "
-         << std::setw(6) << c.parameters << "  " << std::setw(11) << std::fixed << std::setprecision(4)
-         << c.fit_percent << "  " << std::setw(11) << std::setprecision(1) << c.criterion << "   "
-         << status_name(c.status) << "\n"
+         << std::setw(6) << c.parameters << "  " << std::setw(11) << std::fixed
+         << std::setprecision(4) << c.fit_percent << "  " << std::setw(11) << std::setprecision(1)
+         << c.criterion << "   " << status_name(c.status) << "\n"
          << std::defaultfloat << std::setprecision(6);
     }
   }
@@ -124,19 +131,24 @@ std::string FitReport::summary() const {
   os << "\n  den    = " << list(model.den, 7);
   if (!den_stddev.empty()) os << "   stddev " << list(den_stddev, 3);
   os << "\n  delay  = " << num(delay_s, 6) << " s (" << num(delay_s / ts_s, 5) << " samples, "
-     << (delay_mode == DelayMode::kAuto ? "estimated" : delay_mode == DelayMode::kFixed ? "given" : "none") << ")";
+     << (delay_mode == DelayMode::kAuto    ? "estimated"
+         : delay_mode == DelayMode::kFixed ? "given"
+                                           : "none")
+     << ")";
   if (delay_stddev_s) os << "   stddev " << num(*delay_stddev_s, 3) << " s";
   os << "\n  offset = " << num(offset, 7);
   if (offset_stddev) os << "   stddev " << num(*offset_stddev, 3);
-  os << "\n  fit    = " << std::fixed << std::setprecision(3) << fit_percent << " %" << std::defaultfloat
-     << std::setprecision(6) << "   residual std " << num(residual_std, 4) << "   AIC " << std::fixed
-     << std::setprecision(1) << aic << "   BIC " << bic << std::defaultfloat << std::setprecision(6) << "\n";
-  os << "  DC gain " << num(dc_gain, 6) << "   poles " << format_complex_list(poles, 5) << "   zeros "
-     << (zeros.empty() ? std::string("none") : format_complex_list(zeros, 5)) << "   "
-     << (stable ? "stable" : "NOT stable") << "\n";
+  os << "\n  fit    = " << std::fixed << std::setprecision(3) << fit_percent << " %"
+     << std::defaultfloat << std::setprecision(6) << "   residual std " << num(residual_std, 4)
+     << "   AIC " << std::fixed << std::setprecision(1) << aic << "   BIC " << bic
+     << std::defaultfloat << std::setprecision(6) << "\n";
+  os << "  DC gain " << num(dc_gain, 6) << "   poles " << format_complex_list(poles, 5)
+     << "   zeros " << (zeros.empty() ? std::string("none") : format_complex_list(zeros, 5))
+     << "   " << (stable ? "stable" : "NOT stable") << "\n";
   if (!covariance_message.empty()) os << "  stddev: " << covariance_message << "\n";
-  os << "status: " << status_name(status) << " (" << message << "; " << iterations << " Ceres iterations, best of "
-     << starts << " start" << (starts == 1 ? "" : "s") << ", winning start: " << start_origin << ")\n";
+  os << "status: " << status_name(status) << " (" << message << "; " << iterations
+     << " Ceres iterations, best of " << starts << " start" << (starts == 1 ? "" : "s")
+     << ", winning start: " << start_origin << ")\n";
   for (const auto& w : warnings) os << "warning: " << w << "\n";
   return os.str();
 }
@@ -153,7 +165,9 @@ nlohmann::json FitReport::to_json() const {
   j["num"] = model.num;
   j["den"] = model.den;
   j["delay_s"] = finite_or_null(delay_s);
-  j["delay_mode"] = delay_mode == DelayMode::kAuto ? "auto" : delay_mode == DelayMode::kFixed ? "fixed" : "none";
+  j["delay_mode"] = delay_mode == DelayMode::kAuto    ? "auto"
+                    : delay_mode == DelayMode::kFixed ? "fixed"
+                                                      : "none";
   j["offset"] = finite_or_null(offset);
   j["fit_percent"] = finite_or_null(fit_percent);
   j["residual_std"] = finite_or_null(residual_std);
@@ -181,9 +195,12 @@ nlohmann::json FitReport::to_json() const {
   j["stable"] = stable;
   nlohmann::json cmp = nlohmann::json::array();
   for (const auto& c : comparison)
-    cmp.push_back({{"num_order", c.orders.num_order}, {"den_order", c.orders.den_order},
-                   {"parameters", c.parameters}, {"fit_percent", finite_or_null(c.fit_percent)},
-                   {"sse", finite_or_null(c.sse)}, {criterion_name(criterion), finite_or_null(c.criterion)},
+    cmp.push_back({{"num_order", c.orders.num_order},
+                   {"den_order", c.orders.den_order},
+                   {"parameters", c.parameters},
+                   {"fit_percent", finite_or_null(c.fit_percent)},
+                   {"sse", finite_or_null(c.sse)},
+                   {criterion_name(criterion), finite_or_null(c.criterion)},
                    {"status", status_name(c.status)}});
   j["comparison"] = cmp;
   if (!comparison.empty()) j["criterion"] = criterion_name(criterion);
@@ -203,17 +220,23 @@ std::string identified_axis_toml(const FitReport& r, const AxisModel* gains) {
   os << "# pdilc stage axis identified by `pdilc identify` from " << r.source << "\n";
   os << "# G(s) = (" << poly_text(r.model.num) << ") / (" << poly_text(r.model.den) << ")";
   if (r.delay_s != 0.0) os << " e^(-" << num(r.delay_s) << " s)";
-  os << "\n# fit " << num(r.fit_percent, 6) << " % over " << r.samples << " samples at Ts = " << r.ts_s << " s\n";
-  os << "# Use it as an axis of a stage (pdilc simulate); the numbers under [identified] are informational.\n";
+  os << "\n# fit " << num(r.fit_percent, 6) << " % over " << r.samples
+     << " samples at Ts = " << r.ts_s << " s\n";
+  os << "# Use it as an axis of a stage (pdilc simulate); the numbers under [identified] are "
+        "informational.\n";
   os << "num = " << toml_list(r.model.num) << "\n";
   os << "den = " << toml_list(r.model.den) << "\n";
-  os << "delay_samples = " << r.delay_samples_rounded() << "   # whole samples at Ts = " << r.ts_s << " s\n";
-  os << "offset = " << toml_num(r.offset) << "   # resting output in the log [µm] (informational)\n";
+  os << "delay_samples = " << r.delay_samples_rounded() << "   # whole samples at Ts = " << r.ts_s
+     << " s\n";
+  os << "offset = " << toml_num(r.offset)
+     << "   # resting output in the log [µm] (informational)\n";
   if (gains) {
-    os << "\n[feedback]\nkp = " << toml_num(gains->feedback.kp) << "\nki = " << toml_num(gains->feedback.ki)
-       << "\nkd = " << toml_num(gains->feedback.kd) << "\n";
-    os << "\n[learning]\nkp = " << toml_num(gains->learning.kp) << "\nki = " << toml_num(gains->learning.ki)
-       << "\nkd = " << toml_num(gains->learning.kd) << "\n";
+    os << "\n[feedback]\nkp = " << toml_num(gains->feedback.kp)
+       << "\nki = " << toml_num(gains->feedback.ki) << "\nkd = " << toml_num(gains->feedback.kd)
+       << "\n";
+    os << "\n[learning]\nkp = " << toml_num(gains->learning.kp)
+       << "\nki = " << toml_num(gains->learning.ki) << "\nkd = " << toml_num(gains->learning.kd)
+       << "\n";
   }
   os << "\n[identified]\n";
   os << "tool = \"pdilc identify\"\n";

@@ -49,15 +49,15 @@ struct FitReport {
   // The model.
   ModelOrders orders;
   DelayMode delay_mode = DelayMode::kNone;
-  TransferFunction model;      // den monic, descending powers
-  double delay_s = 0.0;        // [s], may be a fraction of a sample
-  double offset = 0.0;         // resting output [µm]
-  int parameters = 0;          // fitted parameters (numerator, denominator, offset, delay)
+  TransferFunction model;  // den monic, descending powers
+  double delay_s = 0.0;    // [s], may be a fraction of a sample
+  double offset = 0.0;     // resting output [µm]
+  int parameters = 0;      // fitted parameters (numerator, denominator, offset, delay)
 
   // Quality.
   double fit_percent = 0.0;
-  double sse = 0.0;            // sum of squared residuals [µm^2]
-  double residual_std = 0.0;   // sqrt(SSE / (N - p)) [µm]
+  double sse = 0.0;           // sum of squared residuals [µm^2]
+  double residual_std = 0.0;  // sqrt(SSE / (N - p)) [µm]
   double aic = 0.0, bic = 0.0;
   Criterion criterion = Criterion::kBic;
 
@@ -74,19 +74,19 @@ struct FitReport {
 
   std::vector<OrderComparison> comparison;  // filled by --orders auto
   std::vector<std::string> warnings;
-  std::vector<double> fitted;               // y^ on the log's samples [µm]
+  std::vector<double> fitted;  // y^ on the log's samples [µm]
 
-  int iterations = 0;       // Ceres iterations of the winning start
-  int starts = 0;           // starts refined by Ceres
-  std::string start_origin; // where the winning start came from ("grid", "arx")
+  int iterations = 0;        // Ceres iterations of the winning start
+  int starts = 0;            // starts refined by Ceres
+  std::string start_origin;  // where the winning start came from ("grid", "arx")
 
   bool usable() const { return status == FitStatus::kConverged; }
   // Whole samples of delay for a stage file and whether rounding was needed.
   int delay_samples_rounded() const;
   bool delay_is_whole_samples() const;
 
-  std::string summary() const;      // multi-line human report
-  nlohmann::json to_json() const;   // finite numbers only
+  std::string summary() const;     // multi-line human report
+  nlohmann::json to_json() const;  // finite numbers only
 };
 
 // Frequency response of the identified model at f [Hz] (delay included).

@@ -33,8 +33,8 @@ std::string fmt(double v, int p = 6) {
 }
 
 // Turns the best Ceres result into a report: model, quality, stddev, properties, status.
-FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresFitResult& fit, int starts,
-                      const std::string& origin) {
+FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresFitResult& fit,
+                      int starts, const std::string& origin) {
   FitReport r;
   r.source = log.name;
   r.ts_s = log.ts_s;
@@ -45,14 +45,16 @@ FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresF
   r.iterations = fit.iterations;
   r.starts = starts;
   r.start_origin = origin;
-  const PhysicalModel pm = physical_model(fit.layout, fit.theta.data(), fit.w_s, fit.fixed_delay_samples);
+  const PhysicalModel pm =
+      physical_model(fit.layout, fit.theta.data(), fit.w_s, fit.fixed_delay_samples);
   r.model = pm.tf;
   r.offset = pm.offset;
   r.delay_s = pm.delay_samples * log.ts_s;
   r.parameters = fit.layout.size();
   r.fitted = predicted_output(log, fit);
   r.sse = 0.0;
-  for (size_t k = 0; k < log.size(); ++k) r.sse += (log.y[k] - r.fitted[k]) * (log.y[k] - r.fitted[k]);
+  for (size_t k = 0; k < log.size(); ++k)
+    r.sse += (log.y[k] - r.fitted[k]) * (log.y[k] - r.fitted[k]);
   const int N = static_cast<int>(log.size());
   r.fit_percent = fit_percent(log.y, r.fitted);
   r.residual_std = std::sqrt(r.sse / std::max(1, N - r.parameters));
@@ -62,13 +64,17 @@ FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresF
   const int m = r.orders.num_order, n = r.orders.den_order;
   if (!fit.coefficient_covariance.empty()) {
     const int nc = physical_coefficient_count(fit.layout);
-    const auto sd = [&](int i) { return std::sqrt(std::max(0.0, fit.coefficient_covariance[static_cast<size_t>(i * nc + i)])); };
+    const auto sd = [&](int i) {
+      return std::sqrt(std::max(0.0, fit.coefficient_covariance[static_cast<size_t>(i * nc + i)]));
+    };
     for (int i = 0; i <= m; ++i) r.num_stddev.push_back(sd(i));
     r.den_stddev.push_back(0.0);
     for (int i = 0; i < n; ++i) r.den_stddev.push_back(sd(m + 1 + i));
     r.offset_stddev = sd(m + 1 + n);
-    if (fit.layout.free_delay) r.delay_stddev_s = sd(m + 2 + n) * log.ts_s;
-    else r.delay_stddev_s = 0.0;
+    if (fit.layout.free_delay)
+      r.delay_stddev_s = sd(m + 2 + n) * log.ts_s;
+    else
+      r.delay_stddev_s = 0.0;
   } else {
     r.covariance_message = fit.covariance_message.empty() ? "not computed" : fit.covariance_message;
   }
@@ -89,9 +95,12 @@ FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresF
     r.message = "Ceres did not converge: " + fit.ceres_message;
   } else if (!r.stable) {
     r.status = FitStatus::kUnstable;
-    r.message = "the fit drove a pole to the stability boundary (slowest pole s = " + fmt(-slowest) +
-                " rad/s, time constant " + fmt(1.0 / std::max(slowest, 1e-300)) + " s against a " + fmt(T, 4) +
-                " s log): the log looks like an integrating or unstable plant, or is too short to show it settle";
+    r.message =
+        "the fit drove a pole to the stability boundary (slowest pole s = " + fmt(-slowest) +
+        " rad/s, time constant " + fmt(1.0 / std::max(slowest, 1e-300)) + " s against a " +
+        fmt(T, 4) +
+        " s log): the log looks like an integrating or unstable plant, or is too short to show it "
+        "settle";
   } else {
     r.status = FitStatus::kConverged;
     r.message = "converged";
@@ -102,9 +111,12 @@ FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresF
     r.warnings.push_back("no standard deviations: " + r.covariance_message);
   if (!r.num_stddev.empty()) {
     for (int i = 0; i <= m; ++i)
-      if (r.num_stddev[static_cast<size_t>(i)] > std::abs(r.model.num[static_cast<size_t>(i)]) && r.model.num[static_cast<size_t>(i)] != 0.0) {
-        r.warnings.push_back("num[" + std::to_string(i) + "] = " + fmt(r.model.num[static_cast<size_t>(i)], 4) +
-                             " is smaller than its standard deviation " + fmt(r.num_stddev[static_cast<size_t>(i)], 3) +
+      if (r.num_stddev[static_cast<size_t>(i)] > std::abs(r.model.num[static_cast<size_t>(i)]) &&
+          r.model.num[static_cast<size_t>(i)] != 0.0) {
+        r.warnings.push_back("num[" + std::to_string(i) +
+                             "] = " + fmt(r.model.num[static_cast<size_t>(i)], 4) +
+                             " is smaller than its standard deviation " +
+                             fmt(r.num_stddev[static_cast<size_t>(i)], 3) +
                              ": the data do not determine it (consider a lower numerator order)");
       }
   }
@@ -119,14 +131,18 @@ FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresF
 }
 
 // Fits one (m, n) with the given delay setting.
-FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOrders& orders) {
+// `nested`: denominators of already fitted smaller models (order search), offered as extra
+// starts so that a larger model never fits worse than one it contains.
+FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOrders& orders,
+                     const std::vector<StartCandidate>& nested = {}) {
   ParameterLayout L{orders, opt.delay_mode == DelayMode::kAuto};
   const int p = L.size();
   const int N = static_cast<int>(log.size());
   const LogFacts facts = log_facts(log);
   const int response = N - static_cast<int>(facts.first_input_change);
-  require(response >= opt.min_samples_per_parameter * p, log.name, ": orders m = ", orders.num_order,
-          ", n = ", orders.den_order, " need ", p, " parameters, but the log has ", response,
+  require(response >= opt.min_samples_per_parameter * p, log.name,
+          ": orders m = ", orders.num_order, ", n = ", orders.den_order, " need ", p,
+          " parameters, but the log has ", response,
           " samples of response (from the first input change): expected at least ",
           opt.min_samples_per_parameter, " per parameter (orders too high for the data)");
 
@@ -138,7 +154,8 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     delays = delay_candidates(max_delay);
   } else {
     fixed_delay = opt.delay_mode == DelayMode::kFixed ? opt.delay_s / log.ts_s : 0.0;
-    require(fixed_delay < N / 2.0, log.name, ": --delay ", opt.delay_s, " s is more than half the log");
+    require(fixed_delay < N / 2.0, log.name, ": --delay ", opt.delay_s,
+            " s is more than half the log");
     delays = {static_cast<int>(std::lround(fixed_delay))};
     max_delay = static_cast<int>(std::ceil(fixed_delay));
   }
@@ -149,9 +166,12 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
   so.use_grid = opt.start_strategy == StartStrategy::kScreened;
   so.use_arx = true;
   if (!so.use_grid) so.keep = 1;
-  const auto starts = screen_starts(log, orders, delays, so);
-  require(!starts.empty(), log.name, ": no usable starting point for m = ", orders.num_order, ", n = ",
-          orders.den_order, " (the linear start problems are singular: is the input exciting?)");
+  auto starts = screen_starts(log, orders, delays, so);
+  for (const auto& c : nested)
+    if (static_cast<int>(c.poles.size()) == orders.den_order) starts.push_back(c);
+  require(!starts.empty(), log.name, ": no usable starting point for m = ", orders.num_order,
+          ", n = ", orders.den_order,
+          " (the linear start problems are singular: is the input exciting?)");
 
   // Phase 2: a few Levenberg-Marquardt iterations from each: a resonance or a slow pole that the
   // coarse grid only brackets moves into its basin here, and wrong basins show their cost.
@@ -164,7 +184,8 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     const double w_s = pole_scale(s.poles);
     const auto a = scaled_den(s.poles, w_s);
     // The start's own delay: fractional fixed delays start from their exact value.
-    const double d0 = opt.delay_mode == DelayMode::kAuto ? static_cast<double>(s.delay_samples) : fixed_delay;
+    const double d0 =
+        opt.delay_mode == DelayMode::kAuto ? static_cast<double>(s.delay_samples) : fixed_delay;
     const LinearPart lp = solve_linear_part(log, orders, a, w_s, static_cast<int>(std::lround(d0)));
     if (!lp.ok) continue;
     std::vector<std::complex<double>> scaled;
@@ -178,7 +199,8 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     co.max_iterations = std::min(opt.ceres.max_iterations, 6);
     probes.push_back({ceres_fit(log, L, w_s, fixed_delay, max_delay + 1.0, theta, co), s.origin});
   }
-  std::sort(probes.begin(), probes.end(), [](const Probe& a, const Probe& b) { return a.fit.sse < b.fit.sse; });
+  std::sort(probes.begin(), probes.end(),
+            [](const Probe& a, const Probe& b) { return a.fit.sse < b.fit.sse; });
 
   // Phase 3: the best probes to convergence. When the best already sits at the noise floor
   // (SSE ~ N sigma^2 with sigma from the log's second differences) it is in the global basin
@@ -207,7 +229,8 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
       have = true;
     }
   }
-  require(have, log.name, ": no start could be evaluated for m = ", orders.num_order, ", n = ", orders.den_order);
+  require(have, log.name, ": no start could be evaluated for m = ", orders.num_order,
+          ", n = ", orders.den_order);
   // Covariance at the winner (a second, short solve from the optimum).
   if (opt.ceres.covariance && best.converged) {
     const int iterations = best.iterations;
@@ -221,18 +244,23 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
 
 void IdentifyOptions::validate() const {
   if (orders) {
-    require(orders->den_order >= 1 && orders->den_order <= kMaxDenOrder, "--den-order = ", orders->den_order,
-            ": expected 1..", kMaxDenOrder);
-    require(orders->num_order >= 0 && orders->num_order <= orders->den_order, "--num-order = ",
-            orders->num_order, ": expected 0..", orders->den_order, " (at most the denominator order: proper model)");
+    require(orders->den_order >= 1 && orders->den_order <= kMaxDenOrder,
+            "--den-order = ", orders->den_order, ": expected 1..", kMaxDenOrder);
+    require(orders->num_order >= 0 && orders->num_order <= orders->den_order,
+            "--num-order = ", orders->num_order, ": expected 0..", orders->den_order,
+            " (at most the denominator order: proper model)");
   }
-  require(max_den_order >= 1 && max_den_order <= kMaxDenOrder, "--max-order = ", max_den_order, ": expected 1..",
-          kMaxDenOrder);
+  require(max_den_order >= 1 && max_den_order <= kMaxDenOrder, "--max-order = ", max_den_order,
+          ": expected 1..", kMaxDenOrder);
   require(starts >= 1 && starts <= 50, "--starts = ", starts, ": expected 1..50");
   if (delay_mode == DelayMode::kFixed)
-    require(std::isfinite(delay_s) && delay_s >= 0.0, "--delay = ", delay_s, ": expected none, auto or seconds >= 0");
-  if (max_delay_s) require(std::isfinite(*max_delay_s) && *max_delay_s >= 0.0, "--max-delay = ", *max_delay_s, ": expected seconds >= 0");
-  require(ceres.max_iterations >= 1, "--max-iterations = ", ceres.max_iterations, ": expected >= 1");
+    require(std::isfinite(delay_s) && delay_s >= 0.0, "--delay = ", delay_s,
+            ": expected none, auto or seconds >= 0");
+  if (max_delay_s)
+    require(std::isfinite(*max_delay_s) && *max_delay_s >= 0.0, "--max-delay = ", *max_delay_s,
+            ": expected seconds >= 0");
+  require(ceres.max_iterations >= 1, "--max-iterations = ", ceres.max_iterations,
+          ": expected >= 1");
   require(min_samples_per_parameter >= 1, "min_samples_per_parameter must be >= 1");
 }
 
@@ -246,15 +274,23 @@ FitReport identify(const IoLog& log, const IdentifyOptions& opt) {
   std::optional<FitReport> best;
   double best_ic = std::numeric_limits<double>::infinity();
   std::string skipped;
+  std::vector<StartCandidate> nested;  // winners so far, and each with an extra fast pole
+  const double fast_pole = -0.3 / log.ts_s;
   for (const auto& o : candidate_orders(opt.max_den_order)) {
     FitReport r;
     try {
-      r = fit_orders(log, opt, o);
+      r = fit_orders(log, opt, o, nested);
     } catch (const Error& e) {
       // Orders the data cannot support end the search upwards; lower ones already ran.
       if (table.empty()) throw;
       skipped = e.what();
       break;
+    }
+    if (r.usable()) {
+      StartCandidate c{r.poles, r.delay_samples_rounded(), r.sse, "nested"};
+      nested.push_back(c);
+      c.poles.push_back(fast_pole);
+      nested.push_back(c);
     }
     const double ic = opt.criterion == Criterion::kBic ? r.bic : r.aic;
     table.push_back({o, r.parameters, r.sse, r.fit_percent, ic, r.status});
@@ -272,7 +308,8 @@ FitReport identify(const IoLog& log, const IdentifyOptions& opt) {
   return out;
 }
 
-FitReport refit_with_whole_sample_delay(const IoLog& log, const FitReport& report, const IdentifyOptions& options) {
+FitReport refit_with_whole_sample_delay(const IoLog& log, const FitReport& report,
+                                        const IdentifyOptions& options) {
   IdentifyOptions o = options;
   o.orders = report.orders;
   o.delay_mode = DelayMode::kFixed;
@@ -280,11 +317,12 @@ FitReport refit_with_whole_sample_delay(const IoLog& log, const FitReport& repor
   FitReport r = identify(log, o);
   r.delay_mode = report.delay_mode;
   r.comparison = report.comparison;
-  r.warnings.insert(r.warnings.begin(), "delay estimate " + fmt(report.delay_s) + " s (" +
-                                            fmt(report.delay_s / log.ts_s, 5) + " samples) rounded to " +
-                                            std::to_string(report.delay_samples_rounded()) +
-                                            " whole samples for the stage file and the model refitted (fit " +
-                                            fmt(r.fit_percent, 6) + " % against " + fmt(report.fit_percent, 6) + " %)");
+  r.warnings.insert(r.warnings.begin(),
+                    "delay estimate " + fmt(report.delay_s) + " s (" +
+                        fmt(report.delay_s / log.ts_s, 5) + " samples) rounded to " +
+                        std::to_string(report.delay_samples_rounded()) +
+                        " whole samples for the stage file and the model refitted (fit " +
+                        fmt(r.fit_percent, 6) + " % against " + fmt(report.fit_percent, 6) + " %)");
   return r;
 }
 

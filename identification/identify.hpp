@@ -46,6 +46,7 @@ FitReport identify(const IoLog& log, const IdentifyOptions& options);
 
 // The same orders refitted with the delay fixed at report's delay rounded to whole samples: the
 // model a stage file (whole-sample delays only) should carry. A warning records the rounding.
-FitReport refit_with_whole_sample_delay(const IoLog& log, const FitReport& report, const IdentifyOptions& options);
+FitReport refit_with_whole_sample_delay(const IoLog& log, const FitReport& report,
+                                        const IdentifyOptions& options);
 
 }  // namespace pdilc::ident

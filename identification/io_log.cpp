@@ -36,7 +36,8 @@ LogFacts log_facts(const IoLog& log) {
   if (N >= 3) {
     std::vector<double> d2;
     d2.reserve(N - 2);
-    for (std::size_t k = 2; k < N; ++k) d2.push_back(std::abs(log.y[k] - 2.0 * log.y[k - 1] + log.y[k - 2]));
+    for (std::size_t k = 2; k < N; ++k)
+      d2.push_back(std::abs(log.y[k] - 2.0 * log.y[k - 1] + log.y[k - 2]));
     std::nth_element(d2.begin(), d2.begin() + static_cast<long>(d2.size() / 2), d2.end());
     f.noise_std = d2[d2.size() / 2] / 0.6745 / std::sqrt(6.0);
   }
@@ -50,21 +51,26 @@ void validate_io_log(const IoLog& log) {
   require(std::isfinite(log.ts_s) && log.ts_s > 0.0, log.name, ": sample period ts_s = ", log.ts_s,
           ": expected > 0 [s]");
   for (std::size_t k = 0; k < N; ++k) {
-    if (!std::isfinite(log.t[k])) fail(log.where(k), ": column t: ", log.t[k], ": expected a finite number");
-    if (!std::isfinite(log.u[k])) fail(log.where(k), ": column u: ", log.u[k], ": expected a finite number");
-    if (!std::isfinite(log.y[k])) fail(log.where(k), ": column y: ", log.y[k], ": expected a finite number");
+    if (!std::isfinite(log.t[k]))
+      fail(log.where(k), ": column t: ", log.t[k], ": expected a finite number");
+    if (!std::isfinite(log.u[k]))
+      fail(log.where(k), ": column u: ", log.u[k], ": expected a finite number");
+    if (!std::isfinite(log.y[k]))
+      fail(log.where(k), ": column y: ", log.y[k], ": expected a finite number");
   }
   require(N >= kMinLogSamples, log.name, ": ", N, " samples: a log needs at least ", kMinLogSamples,
           " (too short)");
   for (std::size_t k = 1; k < N; ++k) {
     const double dt = log.t[k] - log.t[k - 1];
     if (std::abs(dt - log.ts_s) > 1e-6 * log.ts_s + 1e-9 * std::abs(log.t[k]))
-      fail(log.where(k), ": column t: step ", dt, " s from the previous row: expected a uniform step of ",
-           log.ts_s, " s (non-uniform time)");
+      fail(log.where(k), ": column t: step ", dt,
+           " s from the previous row: expected a uniform step of ", log.ts_s,
+           " s (non-uniform time)");
   }
   const LogFacts f = log_facts(log);
   require(f.input_changes > 0, log.name,
-          ": the input u is 0 throughout: no excitation (the plant must be driven by a step, steps or a PRBS)");
+          ": the input u is 0 throughout: no excitation (the plant must be driven by a step, steps "
+          "or a PRBS)");
   require(N - f.first_input_change >= kMinLogSamples, log.name, ": the input first changes at ",
           log.where(f.first_input_change), ", leaving ", N - f.first_input_change,
           " samples of response: expected at least ", kMinLogSamples, " (too short)");
@@ -82,8 +88,8 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s) 
   log.u = csv.columns[1];
   log.y = csv.columns[2];
   log.lines = csv.lines;
-  require(log.size() >= 2, path, ": ", log.size(), " data rows: a log needs at least ", kMinLogSamples,
-          " (too short)");
+  require(log.size() >= 2, path, ": ", log.size(), " data rows: a log needs at least ",
+          kMinLogSamples, " (too short)");
   const double ts_file = log.t[1] - log.t[0];
   if (expected_ts_s) {
     require(std::isfinite(*expected_ts_s) && *expected_ts_s > 0.0, "--ts = ", *expected_ts_s,
@@ -92,7 +98,8 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s) 
             ": column t: sample period ", ts_file, " s: expected ", *expected_ts_s, " s (--ts)");
     log.ts_s = *expected_ts_s;
   } else {
-    require(ts_file > 0.0, log.where(1), ": column t: step ", ts_file, " s: expected increasing time");
+    require(ts_file > 0.0, log.where(1), ": column t: step ", ts_file,
+            " s: expected increasing time");
     log.ts_s = ts_file;
   }
   validate_io_log(log);

@@ -9,12 +9,12 @@
 namespace pdilc::ident {
 
 struct IoLog {
-  std::string name = "log";   // file path or a label, used in every message
-  double ts_s = 0.0;          // sample period [s]
-  std::vector<double> t;      // [s], uniform
-  std::vector<double> u;      // plant input [input units], held over [t_k, t_k + ts)
-  std::vector<double> y;      // measured output [µm], sampled just before u(k) is applied
-  std::vector<int> lines;     // file line of each sample (empty for logs made in code)
+  std::string name = "log";  // file path or a label, used in every message
+  double ts_s = 0.0;         // sample period [s]
+  std::vector<double> t;     // [s], uniform
+  std::vector<double> u;     // plant input [input units], held over [t_k, t_k + ts)
+  std::vector<double> y;     // measured output [µm], sampled just before u(k) is applied
+  std::vector<int> lines;    // file line of each sample (empty for logs made in code)
 
   std::size_t size() const { return y.size(); }
   double duration_s() const { return ts_s * static_cast<double>(size()); }

@@ -9,7 +9,8 @@
 
 namespace pdilc::ident {
 
-std::vector<double> simulate_open_loop(const AxisModel& axis, double ts_s, const std::vector<double>& u) {
+std::vector<double> simulate_open_loop(const AxisModel& axis, double ts_s,
+                                       const std::vector<double>& u) {
   AxisModel open = axis;
   open.feedback = PidGains{};  // no feedback: u_ff is the plant input
   const AxisLoop loop = AxisLoop::from_axis(open, ts_s, "log synthesis");
@@ -19,8 +20,9 @@ std::vector<double> simulate_open_loop(const AxisModel& axis, double ts_s, const
   return y;
 }
 
-std::vector<double> simulate_open_loop_fine(const TransferFunction& plant, double delay_s, double ts_s,
-                                            const std::vector<double>& u, int substeps) {
+std::vector<double> simulate_open_loop_fine(const TransferFunction& plant, double delay_s,
+                                            double ts_s, const std::vector<double>& u,
+                                            int substeps) {
   require(substeps >= 1, "simulate_open_loop_fine: substeps = ", substeps, ": expected >= 1");
   const double fine_ts = ts_s / substeps;
   const double fine_delay = delay_s / fine_ts;
@@ -60,7 +62,8 @@ std::vector<double> step_input(std::size_t n, std::size_t k0, double amplitude) 
   return u;
 }
 
-std::vector<double> square_input(std::size_t n, std::size_t k0, std::size_t half_period, double amplitude) {
+std::vector<double> square_input(std::size_t n, std::size_t k0, std::size_t half_period,
+                                 double amplitude) {
   require(half_period > 0, "square_input: half_period must be > 0");
   std::vector<double> u(n, 0.0);
   for (size_t k = k0; k < n; ++k) u[k] = ((k - k0) / half_period) % 2 == 0 ? amplitude : -amplitude;

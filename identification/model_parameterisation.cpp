@@ -21,7 +21,8 @@ std::vector<double> sections_from_roots(std::vector<std::complex<double>> roots)
       reals.push_back(r.real());
     }
   }
-  std::sort(reals.begin(), reals.end(), [](double a, double b) { return std::abs(a) < std::abs(b); });
+  std::sort(reals.begin(), reals.end(),
+            [](double a, double b) { return std::abs(a) < std::abs(b); });
   std::vector<double> th;
   for (const auto& p : pairs) {
     // (s - p)(s - conj p) = s^2 - 2 Re p s + |p|^2
@@ -34,7 +35,8 @@ std::vector<double> sections_from_roots(std::vector<std::complex<double>> roots)
     th.push_back(std::log(reals[i] * reals[i + 1]));
   }
   if (i < reals.size()) th.push_back(std::log(-reals[i]));
-  require(th.size() == roots.size(), "sections_from_roots: complex roots must come in conjugate pairs");
+  require(th.size() == roots.size(),
+          "sections_from_roots: complex roots must come in conjugate pairs");
   // Odd orders keep their single real root last (den_from_sections expects it there).
   return th;
 }

@@ -29,8 +29,8 @@ std::vector<double> poly_from_roots(const std::vector<std::complex<double>>& roo
 
 // Basis responses at delay 0 for the scaled denominator: column j (j < n) is state x_{j+1}
 // (numerator p^j), column n (only when m == n) the direct-term output of p^n.
-Eigen::MatrixXd basis_responses(const IoLog& log, const ModelOrders& orders, const std::vector<double>& a,
-                                double h) {
+Eigen::MatrixXd basis_responses(const IoLog& log, const ModelOrders& orders,
+                                const std::vector<double>& a, double h) {
   ParameterLayout L{orders, false};
   const int n = orders.den_order, m = orders.num_order, N = static_cast<int>(log.size());
   std::vector<double> b(static_cast<size_t>(m + 1), 0.0);
@@ -49,7 +49,8 @@ Eigen::MatrixXd basis_responses(const IoLog& log, const ModelOrders& orders, con
     }
     for (int i = 0; i < n; ++i) {
       double s = dc.B1[static_cast<size_t>(i)] * u1 + dc.B2[static_cast<size_t>(i)] * u2;
-      for (int j = 0; j < n; ++j) s += dc.Ad[static_cast<size_t>(i * n + j)] * x[static_cast<size_t>(j)];
+      for (int j = 0; j < n; ++j)
+        s += dc.Ad[static_cast<size_t>(i * n + j)] * x[static_cast<size_t>(j)];
       xn[static_cast<size_t>(i)] = s;
     }
     x = xn;
@@ -104,7 +105,8 @@ Centred centre(const IoLog& log) {
 std::vector<std::vector<std::complex<double>>> den_grid(int n, double w_lo, double w_hi) {
   const int points = n <= 2 ? 12 : 8;
   std::vector<double> w(static_cast<size_t>(points));
-  for (int i = 0; i < points; ++i) w[static_cast<size_t>(i)] = w_lo * std::pow(w_hi / w_lo, i / double(points - 1));
+  for (int i = 0; i < points; ++i)
+    w[static_cast<size_t>(i)] = w_lo * std::pow(w_hi / w_lo, i / double(points - 1));
   const std::vector<double> zetas = n <= 2 ? std::vector<double>{0.15, 0.4, 0.7, 1.0, 1.8}
                                            : std::vector<double>{0.2, 0.5, 1.0, 2.0};
   // Sections: a quadratic (w, zeta) gives roots -zeta w +- w sqrt(zeta^2 - 1).
@@ -144,7 +146,8 @@ std::vector<std::vector<std::complex<double>>> den_grid(int n, double w_lo, doub
   return out;
 }
 
-bool similar(const std::vector<std::complex<double>>& a, const std::vector<std::complex<double>>& b) {
+bool similar(const std::vector<std::complex<double>>& a,
+             const std::vector<std::complex<double>>& b) {
   if (a.size() != b.size()) return false;
   auto key = [](std::vector<std::complex<double>> v) {
     std::sort(v.begin(), v.end(), [](auto x, auto y) {
@@ -172,8 +175,8 @@ std::vector<double> scaled_den(const std::vector<std::complex<double>>& poles, d
   return poly_from_roots(scaled);
 }
 
-LinearPart solve_linear_part(const IoLog& log, const ModelOrders& orders, const std::vector<double>& a_scaled,
-                             double w_s, int delay_samples) {
+LinearPart solve_linear_part(const IoLog& log, const ModelOrders& orders,
+                             const std::vector<double>& a_scaled, double w_s, int delay_samples) {
   const Eigen::MatrixXd B = basis_responses(log, orders, a_scaled, w_s * log.ts_s);
   const Centred c = centre(log);
   return project(B, c.yc, c.mean, delay_samples);
@@ -203,7 +206,8 @@ std::vector<std::complex<double>> arx_poles(const IoLog& log, int n, int d) {
   std::vector<std::complex<double>> s;
   const double nyquist = M_PI / log.ts_s;
   for (auto z : zr) {
-    if (std::abs(z.imag()) < 1e-12 && z.real() <= 0.0) z = std::max(std::abs(z.real()), 1e-3);  // no continuous twin
+    if (std::abs(z.imag()) < 1e-12 && z.real() <= 0.0)
+      z = std::max(std::abs(z.real()), 1e-3);  // no continuous twin
     double mag = std::abs(z);
     if (mag >= 1.0) mag = 1.0 / std::max(mag, 1.0 + 1e-6);  // reflect unstable discrete poles
     mag = std::max(mag, 1e-6);
@@ -216,7 +220,8 @@ std::vector<std::complex<double>> arx_poles(const IoLog& log, int n, int d) {
 }
 
 std::vector<StartCandidate> screen_starts(const IoLog& log, const ModelOrders& orders,
-                                          const std::vector<int>& delays, const ScreeningOptions& opt) {
+                                          const std::vector<int>& delays,
+                                          const ScreeningOptions& opt) {
   const int n = orders.den_order;
   const Centred c = centre(log);
   const double T = log.duration_s();
@@ -244,7 +249,8 @@ std::vector<StartCandidate> screen_starts(const IoLog& log, const ModelOrders& o
   std::vector<StartCandidate> kept;
   for (const auto& cand : all) {
     bool dup = false;
-    for (const auto& k : kept) dup = dup || (k.delay_samples == cand.delay_samples && similar(k.poles, cand.poles));
+    for (const auto& k : kept)
+      dup = dup || (k.delay_samples == cand.delay_samples && similar(k.poles, cand.poles));
     if (!dup) kept.push_back(cand);
     if (static_cast<int>(kept.size()) >= opt.keep) break;
   }

@@ -19,7 +19,7 @@ namespace pdilc::ident {
 struct StartCandidate {
   std::vector<std::complex<double>> poles;  // [rad/s], conjugate pairs, Re < 0
   int delay_samples = 0;
-  double sse = 0.0;  // projected cost: sum of squared residuals with the best numerator/offset
+  double sse = 0.0;    // projected cost: sum of squared residuals with the best numerator/offset
   std::string origin;  // "grid", "arx", "user"
 };
 
@@ -31,8 +31,8 @@ struct LinearPart {
   double sse = 0.0;
   bool ok = false;
 };
-LinearPart solve_linear_part(const IoLog& log, const ModelOrders& orders, const std::vector<double>& a_scaled,
-                             double w_s, int delay_samples);
+LinearPart solve_linear_part(const IoLog& log, const ModelOrders& orders,
+                             const std::vector<double>& a_scaled, double w_s, int delay_samples);
 
 // Scaled monic denominator a~ (ascending) for poles [rad/s] under the scale w_s [rad/s].
 std::vector<double> scaled_den(const std::vector<std::complex<double>>& poles, double w_s);
@@ -45,7 +45,7 @@ double pole_scale(const std::vector<std::complex<double>>& poles);
 std::vector<std::complex<double>> arx_poles(const IoLog& log, int den_order, int delay_samples);
 
 struct ScreeningOptions {
-  int keep = 3;               // distinct candidates returned
+  int keep = 3;  // distinct candidates returned
   bool use_grid = true;
   bool use_arx = true;
 };
@@ -53,6 +53,7 @@ struct ScreeningOptions {
 // Scores every candidate denominator (grid x delays, and ARX at each delay) and returns the
 // `keep` best distinct ones, best first.
 std::vector<StartCandidate> screen_starts(const IoLog& log, const ModelOrders& orders,
-                                          const std::vector<int>& delays, const ScreeningOptions& opt);
+                                          const std::vector<int>& delays,
+                                          const ScreeningOptions& opt);
 
 }  // namespace pdilc::ident

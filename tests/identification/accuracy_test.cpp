@@ -11,8 +11,8 @@
 // own bound in bundled_logs_test.cpp.
 #include <catch2/catch.hpp>
 
-#include "identification/identify.hpp"
 #include "ident_test_support.hpp"
+#include "identification/identify.hpp"
 #include "plants/stage_file.hpp"
 
 using namespace pdilc;
@@ -21,7 +21,8 @@ using namespace pdilc::ident::testing;
 
 namespace {
 
-void check_case(const TrueCase& c, const IoLog& log, const std::vector<double>& y_clean, const FitReport& r) {
+void check_case(const TrueCase& c, const IoLog& log, const std::vector<double>& y_clean,
+                const FitReport& r) {
   INFO(r.summary());
   REQUIRE(r.usable());
   const double true_fit = fit_of(log, y_clean);
@@ -30,8 +31,9 @@ void check_case(const TrueCase& c, const IoLog& log, const std::vector<double>& 
   // A least-squares optimum cannot fit worse than the true parameters (up to rounding).
   CHECK(r.fit_percent >= true_fit - 1e-6);
   const ResponseError e = response_error(r, c);
-  INFO("worst magnitude error " << e.worst_magnitude_percent << " % at " << e.f_magnitude << " Hz; worst phase error "
-                                << e.worst_phase_deg << " deg at " << e.f_phase << " Hz");
+  INFO("worst magnitude error " << e.worst_magnitude_percent << " % at " << e.f_magnitude
+                                << " Hz; worst phase error " << e.worst_phase_deg << " deg at "
+                                << e.f_phase << " Hz");
   CHECK(e.worst_magnitude_percent <= 1.0);
   CHECK(e.worst_phase_deg <= 0.5);
 }
@@ -48,7 +50,8 @@ TEST_CASE("accuracy: the paper's Gy under several steps", "[identification][accu
   check_case(c, log, y0, identify(log, opt));
 }
 
-TEST_CASE("accuracy: the paper's Gx (biproper, zero at 2000 rad/s) under a PRBS", "[identification][accuracy]") {
+TEST_CASE("accuracy: the paper's Gx (biproper, zero at 2000 rad/s) under a PRBS",
+          "[identification][accuracy]") {
   TrueCase c{builtin_paper_stage().x.plant, 0, 0.0};
   const auto u = prbs_input(100000, 500, 1, 1.0, 7);
   std::vector<double> y0;
@@ -84,7 +87,8 @@ TEST_CASE("accuracy: lightly damped second order with a non-minimum-phase zero, 
   CHECK(r.offset == Approx(120.0).margin(0.01));
 }
 
-TEST_CASE("accuracy: first-order plant with a 15 ms delay, delay searched", "[identification][accuracy]") {
+TEST_CASE("accuracy: first-order plant with a 15 ms delay, delay searched",
+          "[identification][accuracy]") {
   TrueCase c{{{1.0 / 0.025}, {1.0, 1.0 / 0.025}}, 15, 0.0};
   const auto u = square_input(10000, 200, 150, 1.0);
   std::vector<double> y0;
@@ -97,8 +101,9 @@ TEST_CASE("accuracy: first-order plant with a 15 ms delay, delay searched", "[id
   CHECK(r.delay_s == Approx(0.015).margin(2e-5));
 }
 
-TEST_CASE("the start matters: an ARX start alone lands in a wrong local minimum on the third-order case",
-          "[identification][accuracy]") {
+TEST_CASE(
+    "the start matters: an ARX start alone lands in a wrong local minimum on the third-order case",
+    "[identification][accuracy]") {
   const double w = 2 * M_PI * 1.5, z = 0.3, p = 2.0;
   TrueCase c{times({{p}, {1.0, p}}, {{w * w}, {1.0, 2 * z * w, w * w}}), 0, 0.0};
   const auto u = square_input(10000, 200, 1000, 1.0);

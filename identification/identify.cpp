@@ -111,13 +111,13 @@ FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresF
     r.warnings.push_back("no standard deviations: " + r.covariance_message);
   if (!r.num_stddev.empty()) {
     for (int i = 0; i <= m; ++i)
-      if (r.num_stddev[static_cast<size_t>(i)] > std::abs(r.model.num[static_cast<size_t>(i)]) &&
-          r.model.num[static_cast<size_t>(i)] != 0.0) {
+      // Not significantly different from zero (2 standard deviations).
+      if (2.0 * r.num_stddev[static_cast<size_t>(i)] > std::abs(r.model.num[static_cast<size_t>(i)])) {
         r.warnings.push_back("num[" + std::to_string(i) +
                              "] = " + fmt(r.model.num[static_cast<size_t>(i)], 4) +
-                             " is smaller than its standard deviation " +
+                             " is within 2 standard deviations (" +
                              fmt(r.num_stddev[static_cast<size_t>(i)], 3) +
-                             ": the data do not determine it (consider a lower numerator order)");
+                             ") of zero: the data do not determine it (consider a lower numerator order)");
       }
   }
   for (const auto& z : r.zeros)

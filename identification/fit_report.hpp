@@ -51,6 +51,9 @@ struct FitReport {
   DelayMode delay_mode = DelayMode::kNone;
   TransferFunction model;  // den monic, descending powers
   double delay_s = 0.0;    // [s], may be a fraction of a sample
+  // When this model was refitted at a rounded whole-sample delay: the free estimate [s] and
+  // its standard deviation (refit_with_whole_sample_delay).
+  std::optional<double> delay_estimate_s, delay_estimate_stddev_s;
   double offset = 0.0;     // resting output [µm]
   int parameters = 0;      // fitted parameters (numerator, denominator, offset, delay)
 

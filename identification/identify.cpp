@@ -317,6 +317,8 @@ FitReport refit_with_whole_sample_delay(const IoLog& log, const FitReport& repor
   FitReport r = identify(log, o);
   r.delay_mode = report.delay_mode;
   r.comparison = report.comparison;
+  r.delay_estimate_s = report.delay_s;
+  r.delay_estimate_stddev_s = report.delay_stddev_s;
   r.warnings.insert(r.warnings.begin(),
                     "delay estimate " + fmt(report.delay_s) + " s (" +
                         fmt(report.delay_s / log.ts_s, 5) + " samples) rounded to " +

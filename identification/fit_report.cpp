@@ -248,7 +248,8 @@ std::string identified_axis_toml(const FitReport& r, const AxisModel* gains) {
   os << "fit_percent = " << toml_num(r.fit_percent) << "\n";
   os << "residual_std = " << toml_num(r.residual_std) << "\n";
   os << "delay_s_estimate = " << toml_num(r.delay_estimate_s.value_or(r.delay_s)) << "\n";
-  if (r.delay_estimate_stddev_s) os << "stddev_delay_s_estimate = " << toml_num(*r.delay_estimate_stddev_s) << "\n";
+  if (r.delay_estimate_stddev_s)
+    os << "stddev_delay_s_estimate = " << toml_num(*r.delay_estimate_stddev_s) << "\n";
   os << "delay_rounded = " << (r.delay_estimate_s ? "true" : "false") << "\n";
   os << "dc_gain = " << toml_num(r.dc_gain) << "\n";
   if (!r.num_stddev.empty()) {

@@ -54,8 +54,8 @@ struct FitReport {
   // When this model was refitted at a rounded whole-sample delay: the free estimate [s] and
   // its standard deviation (refit_with_whole_sample_delay).
   std::optional<double> delay_estimate_s, delay_estimate_stddev_s;
-  double offset = 0.0;     // resting output [µm]
-  int parameters = 0;      // fitted parameters (numerator, denominator, offset, delay)
+  double offset = 0.0;  // resting output [µm]
+  int parameters = 0;   // fitted parameters (numerator, denominator, offset, delay)
 
   // Quality.
   double fit_percent = 0.0;

@@ -112,12 +112,12 @@ FitReport make_report(const IoLog& log, const IdentifyOptions& opt, const CeresF
   if (!r.num_stddev.empty()) {
     for (int i = 0; i <= m; ++i)
       // Not significantly different from zero (2 standard deviations).
-      if (2.0 * r.num_stddev[static_cast<size_t>(i)] > std::abs(r.model.num[static_cast<size_t>(i)])) {
-        r.warnings.push_back("num[" + std::to_string(i) +
-                             "] = " + fmt(r.model.num[static_cast<size_t>(i)], 4) +
-                             " is within 2 standard deviations (" +
-                             fmt(r.num_stddev[static_cast<size_t>(i)], 3) +
-                             ") of zero: the data do not determine it (consider a lower numerator order)");
+      if (2.0 * r.num_stddev[static_cast<size_t>(i)] >
+          std::abs(r.model.num[static_cast<size_t>(i)])) {
+        r.warnings.push_back(
+            "num[" + std::to_string(i) + "] = " + fmt(r.model.num[static_cast<size_t>(i)], 4) +
+            " is within 2 standard deviations (" + fmt(r.num_stddev[static_cast<size_t>(i)], 3) +
+            ") of zero: the data do not determine it (consider a lower numerator order)");
       }
   }
   for (const auto& z : r.zeros)

@@ -1,6 +1,5 @@
 // Issue 4, "Bad input": every refusal names what is wrong; unusable outcomes are statuses.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 
@@ -35,33 +34,40 @@ std::string csv_text(const std::vector<std::string>& rows) {
 }  // namespace
 
 TEST_CASE("a log too short is refused", "[identification][bad-input]") {
-  REQUIRE_THROWS_WITH(first_order_log(30), Contains("30 samples: a log needs at least 50 (too short)"));
+  REQUIRE_THROWS_WITH(first_order_log(30),
+                      Contains("30 samples: a log needs at least 50 (too short)"));
   // Long enough in total, but the input changes too late.
   std::vector<double> u(200, 0.0), y(200, 0.0);
   for (size_t k = 180; k < 200; ++k) u[k] = 1.0;
   for (size_t k = 181; k < 200; ++k) y[k] = 0.1 * static_cast<double>(k - 180);
-  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "late step"), Contains("leaving 20 samples of response"));
+  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "late step"),
+                      Contains("leaving 20 samples of response"));
 }
 
 TEST_CASE("an input without excitation is refused", "[identification][bad-input]") {
   GaussianNoise g(5);
   std::vector<double> u(500, 0.0), y(500);
   for (double& v : y) v = 0.01 * g.next();
-  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "flat"), Contains("the input u is 0 throughout: no excitation"));
+  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "flat"),
+                      Contains("the input u is 0 throughout: no excitation"));
   // A step that the output does not answer.
   for (size_t k = 100; k < 500; ++k) u[k] = 1.0;
-  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "dead"), Contains("the output y does not respond to the input"));
+  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "dead"),
+                      Contains("the output y does not respond to the input"));
 }
 
-TEST_CASE("NaN and non-uniform time are refused with file and line", "[identification][bad-input]") {
+TEST_CASE("NaN and non-uniform time are refused with file and line",
+          "[identification][bad-input]") {
   std::vector<std::string> rows;
   for (int k = 0; k < 100; ++k)
-    rows.push_back(std::to_string(k * 1e-3) + "," + (k >= 10 ? "1" : "0") + "," + std::to_string(k >= 10 ? 0.01 * (k - 10) : 0.0));
+    rows.push_back(std::to_string(k * 1e-3) + "," + (k >= 10 ? "1" : "0") + "," +
+                   std::to_string(k >= 10 ? 0.01 * (k - 10) : 0.0));
   auto nan_rows = rows;
   nan_rows[40] = "0.04,1,nan";
   const std::string p1 = temp_path("nan.csv");
   write_file_atomic(p1, csv_text(nan_rows));
-  REQUIRE_THROWS_WITH(read_io_log(p1), Contains(p1 + ":42: column y: nan: expected a finite number"));
+  REQUIRE_THROWS_WITH(read_io_log(p1),
+                      Contains(p1 + ":42: column y: nan: expected a finite number"));
 
   auto gap_rows = rows;
   gap_rows[60] = "0.0605,1,0.5";
@@ -72,7 +78,8 @@ TEST_CASE("NaN and non-uniform time are refused with file and line", "[identific
 
   const std::string p3 = temp_path("ok.csv");
   write_file_atomic(p3, csv_text(rows));
-  REQUIRE_THROWS_WITH(read_io_log(p3, 2e-3), Contains("sample period 0.001 s: expected 0.002 s (--ts)"));
+  REQUIRE_THROWS_WITH(read_io_log(p3, 2e-3),
+                      Contains("sample period 0.001 s: expected 0.002 s (--ts)"));
   REQUIRE_NOTHROW(read_io_log(p3, 1e-3));
 
   write_file_atomic(p3, "time,u,y\n0,0,0\n");
@@ -81,7 +88,8 @@ TEST_CASE("NaN and non-uniform time are refused with file and line", "[identific
   // Logs made in code get the same check.
   std::vector<double> u(100, 1.0), y(100, 1.0);
   y[17] = std::nan("");
-  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "code log"), Contains("code log sample 17: column y: nan"));
+  REQUIRE_THROWS_WITH(make_io_log(u, y, 1e-3, "code log"),
+                      Contains("code log sample 17: column y: nan"));
 }
 
 TEST_CASE("orders beyond what the data support are refused", "[identification][bad-input]") {
@@ -89,7 +97,8 @@ TEST_CASE("orders beyond what the data support are refused", "[identification][b
   IdentifyOptions opt;
   opt.orders = ModelOrders{5, 6};
   REQUIRE_THROWS_WITH(identify(log, opt), Contains("orders too high for the data"));
-  REQUIRE_THROWS_WITH(identify(log, opt), Contains("need 13 parameters, but the log has 230 samples of response"));
+  REQUIRE_THROWS_WITH(identify(log, opt),
+                      Contains("need 13 parameters, but the log has 230 samples of response"));
   opt.orders = ModelOrders{0, 7};
   REQUIRE_THROWS_WITH(identify(log, opt), Contains("--den-order = 7: expected 1..6"));
   opt.orders = ModelOrders{3, 2};
@@ -116,9 +125,10 @@ TEST_CASE("a fit that cannot converge is reported, not thrown", "[identification
   REQUIRE_THROWS_WITH(identified_axis_toml(r), Contains("the fit is not converged"));
 }
 
-TEST_CASE("integrating and unstable plants come out as unstable fits", "[identification][bad-input]") {
-  for (const TransferFunction& tf : {TransferFunction{{2.0}, {1.0, 2.0, 0.0}},          // 2 / (s (s + 2))
-                                     TransferFunction{{1.5}, {1.0, 2.5, -1.5}}}) {       // poles 0.5, -3
+TEST_CASE("integrating and unstable plants come out as unstable fits",
+          "[identification][bad-input]") {
+  for (const TransferFunction& tf : {TransferFunction{{2.0}, {1.0, 2.0, 0.0}},  // 2 / (s (s + 2))
+                                     TransferFunction{{1.5}, {1.0, 2.5, -1.5}}}) {  // poles 0.5, -3
     AxisModel a;
     a.plant = tf;
     const auto u = step_input(4000, 100, 1.0);

@@ -4,14 +4,13 @@
 // identified coefficients are checked against their own uncertainty: the reported standard
 // deviations must match the Cramér-Rao bound computed independently from the true model with
 // the simulator (finite-difference Fisher information), and the errors must lie within 4 of them.
-#include <catch2/catch.hpp>
 #include <Eigen/Dense>
-
+#include <catch2/catch.hpp>
 #include <filesystem>
 
+#include "ident_test_support.hpp"
 #include "identification/identify.hpp"
 #include "identification/log_synthesis.hpp"
-#include "ident_test_support.hpp"
 #include "plants/stage_file.hpp"
 
 using namespace pdilc;
@@ -22,7 +21,8 @@ namespace {
 
 // Cramér-Rao standard deviations of [num (descending), den without the leading 1, offset] for a
 // step log of the true model with white noise sigma.
-std::vector<double> cramer_rao(const TransferFunction& tf, const std::vector<double>& u, double sigma) {
+std::vector<double> cramer_rao(const TransferFunction& tf, const std::vector<double>& u,
+                               double sigma) {
   std::vector<double> p(tf.num);
   p.insert(p.end(), tf.den.begin() + 1, tf.den.end());
   const int m1 = static_cast<int>(tf.num.size()), P = static_cast<int>(p.size()) + 1;
@@ -51,7 +51,8 @@ std::vector<double> cramer_rao(const TransferFunction& tf, const std::vector<dou
 
 }  // namespace
 
-TEST_CASE("bundled logs are regenerated exactly by their recipe and are small", "[identification][bundled]") {
+TEST_CASE("bundled logs are regenerated exactly by their recipe and are small",
+          "[identification][bundled]") {
   for (const char* axis : {"x", "y"}) {
     const std::string path = bundled_log_path(axis);
     INFO(path);
@@ -87,12 +88,14 @@ TEST_CASE("bundled Gy log: identified within its Cramer-Rao bound", "[identifica
   double peak = 0.0;
   for (double v : y0) peak = std::max(peak, std::abs(v));
   const auto crb = cramer_rao(truth, log.u, recipe.noise_fraction * peak);
-  const std::vector<double> est{r.model.num[0], r.model.num[1], r.model.den[1], r.model.den[2], r.offset};
+  const std::vector<double> est{r.model.num[0], r.model.num[1], r.model.den[1], r.model.den[2],
+                                r.offset};
   const std::vector<double> tru{truth.num[0], truth.num[1], truth.den[1], truth.den[2], 0.0};
-  const std::vector<double> sd{r.num_stddev[0], r.num_stddev[1], r.den_stddev[1], r.den_stddev[2], *r.offset_stddev};
+  const std::vector<double> sd{r.num_stddev[0], r.num_stddev[1], r.den_stddev[1], r.den_stddev[2],
+                               *r.offset_stddev};
   for (size_t i = 0; i < est.size(); ++i) {
-    INFO("coefficient " << i << ": estimate " << est[i] << " true " << tru[i] << " reported stddev " << sd[i]
-                        << " Cramer-Rao " << crb[i]);
+    INFO("coefficient " << i << ": estimate " << est[i] << " true " << tru[i] << " reported stddev "
+                        << sd[i] << " Cramer-Rao " << crb[i]);
     CHECK(sd[i] == Approx(crb[i]).epsilon(0.1));  // residual-scaled covariance ~ the bound
     CHECK(std::abs(est[i] - tru[i]) < 4.0 * crb[i]);
   }
@@ -125,7 +128,8 @@ TEST_CASE("bundled Gx log: the s^2 term of eq. (25) is below what a step at 1 kH
   CHECK(r12.dc_gain == Approx(truth.dc_gain()).epsilon(0.005));
 }
 
-TEST_CASE("reported standard deviations match the spread over noise realisations", "[identification][covariance]") {
+TEST_CASE("reported standard deviations match the spread over noise realisations",
+          "[identification][covariance]") {
   const TransferFunction truth = builtin_paper_stage().y.plant;
   AxisModel a;
   a.plant = truth;
@@ -136,7 +140,8 @@ TEST_CASE("reported standard deviations match the spread over noise realisations
   const int runs = 40;
   std::vector<double> b0, a0, sd_b0, sd_a0;
   for (int s = 0; s < runs; ++s) {
-    const IoLog log = noisy_log(u, y0, 1e-3, 0.005, 0.0, 1000 + static_cast<std::uint64_t>(s), "mc");
+    const IoLog log =
+        noisy_log(u, y0, 1e-3, 0.005, 0.0, 1000 + static_cast<std::uint64_t>(s), "mc");
     const FitReport r = identify(log, opt);
     REQUIRE(r.usable());
     b0.push_back(r.model.num[1]);
@@ -156,8 +161,8 @@ TEST_CASE("reported standard deviations match the spread over noise realisations
     for (double x : v) m += x;
     return m / static_cast<double>(v.size());
   };
-  INFO("b0 spread " << spread(b0) << " reported " << mean(sd_b0) << "; a0 spread " << spread(a0) << " reported "
-                    << mean(sd_a0));
+  INFO("b0 spread " << spread(b0) << " reported " << mean(sd_b0) << "; a0 spread " << spread(a0)
+                    << " reported " << mean(sd_a0));
   // 40 runs estimate a standard deviation to ~11 %: allow 30 %.
   CHECK(spread(b0) == Approx(mean(sd_b0)).epsilon(0.3));
   CHECK(spread(a0) == Approx(mean(sd_a0)).epsilon(0.3));

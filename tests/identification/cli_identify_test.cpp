@@ -1,6 +1,5 @@
 // `pdilc identify` end to end: the built binary on real files; exit status, stdout and stderr.
 #include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -41,8 +40,8 @@ Run run_cli(const std::string& args) {
   return r;
 }
 
-std::string write_log(const std::string& name, const TransferFunction& tf, double delay_s, const std::vector<double>& u,
-                      std::uint64_t seed) {
+std::string write_log(const std::string& name, const TransferFunction& tf, double delay_s,
+                      const std::vector<double>& u, std::uint64_t seed) {
   const auto y = simulate_open_loop_fine(tf, delay_s, 1e-3, u, 10);
   const IoLog log = noisy_log(u, y, 1e-3, 0.005, 0.0, seed, name);
   const std::string path = tmp(name);
@@ -52,7 +51,8 @@ std::string write_log(const std::string& name, const TransferFunction& tf, doubl
 
 }  // namespace
 
-TEST_CASE("identify a bundled log: text report, JSON, axis file and plots", "[identification][cli]") {
+TEST_CASE("identify a bundled log: text report, JSON, axis file and plots",
+          "[identification][cli]") {
   const std::string log = bundled_log_path("y"), out = tmp("gy_axis.toml");
   std::filesystem::remove(out);
   Run r = run_cli("identify " + log + " --num-order 1 --den-order 2 --out " + out + " --json");
@@ -76,7 +76,8 @@ TEST_CASE("identify a bundled log: text report, JSON, axis file and plots", "[id
   const TomlValue doc = parse_toml_file(out);
   CHECK_NOTHROW(axis_from_toml(TomlTable(doc, ""), 1e-3));
   // It stands in for an axis of a stage file, keeping the stage's gains.
-  std::string stage_text = "name = \"identified\"\nts_s = 0.001\n[x]\n" + read_file(out) + "\n[y]\n" + read_file(out);
+  std::string stage_text =
+      "name = \"identified\"\nts_s = 0.001\n[x]\n" + read_file(out) + "\n[y]\n" + read_file(out);
   // Indent nothing: re-rooting the axis' tables under [x] / [y] is the lead's --axis-x option; here
   // check that the plant lines alone make a valid stage axis.
   const auto first_table = read_file(out).find("\n[identified]");
@@ -105,9 +106,11 @@ TEST_CASE("identify a bundled log: text report, JSON, axis file and plots", "[id
   CHECK_THAT(r.err, Contains("expected a file name ending in .png or .svg"));
 }
 
-TEST_CASE("identify --gains-from copies a stage's gains into the axis file", "[identification][cli]") {
+TEST_CASE("identify --gains-from copies a stage's gains into the axis file",
+          "[identification][cli]") {
   const std::string out = tmp("gx_axis.toml");
-  const Run r = run_cli("identify " + bundled_log_path("x") + " --den-order 2 --out " + out + " --gains-from paper --axis x");
+  const Run r = run_cli("identify " + bundled_log_path("x") + " --den-order 2 --out " + out +
+                        " --gains-from paper --axis x");
   INFO(r.err);
   REQUIRE(r.status == 0);
   const AxisModel axis = load_identified_axis(out);
@@ -115,7 +118,8 @@ TEST_CASE("identify --gains-from copies a stage's gains into the axis file", "[i
   CHECK(axis.learning == builtin_paper_stage().x.learning);
 }
 
-TEST_CASE("identify --delay auto with a fractional delay writes a whole-sample axis file", "[identification][cli]") {
+TEST_CASE("identify --delay auto with a fractional delay writes a whole-sample axis file",
+          "[identification][cli]") {
   const auto u = square_input(6000, 100, 300, 1.0);
   const std::string log = write_log("fo_delay.csv", {{20.0}, {1.0, 20.0}}, 12.4e-3, u, 77);
   const std::string out = tmp("fo_axis.toml");
@@ -146,7 +150,8 @@ TEST_CASE("identify --orders auto prints the comparison", "[identification][cli]
   CHECK_THAT(r.out, Contains("model (m = 0, n = 2)"));
 }
 
-TEST_CASE("identify refuses bad input and writes no file for an unusable fit", "[identification][cli]") {
+TEST_CASE("identify refuses bad input and writes no file for an unusable fit",
+          "[identification][cli]") {
   // An integrating plant: the fit hits the stability boundary; no axis file.
   const auto u = step_input(4000, 100, 1.0);
   const std::string ramp = write_log("ramp.csv", {{2.0}, {1.0, 2.0, 0.0}}, 0.0, u, 3);
@@ -158,7 +163,8 @@ TEST_CASE("identify refuses bad input and writes no file for an unusable fit", "
   CHECK_THAT(r.err, Contains("no axis file written"));
   CHECK_FALSE(std::filesystem::exists(out));
 
-  r = run_cli("identify " + bundled_log_path("y") + " --den-order 3 --max-iterations 1 --out " + out);
+  r = run_cli("identify " + bundled_log_path("y") + " --den-order 3 --max-iterations 1 --out " +
+              out);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("the fit is not converged"));
   CHECK_FALSE(std::filesystem::exists(out));

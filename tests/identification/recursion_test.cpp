@@ -2,8 +2,9 @@
 // (discrete_recursion.hpp) against pdilc's exact ZOH path, the split-input fractional delay
 // against a 20x finer simulation, the section parameterisation against its polynomial, and the
 // Jets' derivatives against central finite differences.
-#include <catch2/catch.hpp>
 #include <ceres/jet.h>
+
+#include <catch2/catch.hpp>
 
 #include "identification/discrete_recursion.hpp"
 #include "identification/log_synthesis.hpp"
@@ -22,13 +23,14 @@ std::vector<double> theta_for(const TransferFunction& tf, int m, double w_s, dou
   auto th = sections_from_roots(scaled);
   const int n = tf.order();
   // b~_j = b_j / w_s^{n-j}; tf.num is descending with m + 1 entries.
-  for (int j = 0; j <= m; ++j) th.push_back(tf.num[static_cast<size_t>(m - j)] / std::pow(w_s, n - j));
+  for (int j = 0; j <= m; ++j)
+    th.push_back(tf.num[static_cast<size_t>(m - j)] / std::pow(w_s, n - j));
   th.push_back(offset);
   return th;
 }
 
-std::vector<double> run(const ParameterLayout& L, const std::vector<double>& th, double h, double delay,
-                        const std::vector<double>& u) {
+std::vector<double> run(const ParameterLayout& L, const std::vector<double>& th, double h,
+                        double delay, const std::vector<double>& u) {
   std::vector<double> y(u.size());
   REQUIRE(predict(L, th.data(), h, delay, 1e9, u.data(), static_cast<int>(u.size()), y.data()));
   return y;
@@ -41,10 +43,12 @@ TEST_CASE("sections reproduce the monic polynomial of their roots", "[identifica
   const auto th = sections_from_roots(tf.poles());
   std::vector<double> a(4);
   den_from_sections(th.data(), 4, a.data());
-  for (int j = 0; j < 4; ++j) CHECK(a[static_cast<size_t>(j)] == Approx(tf.den[static_cast<size_t>(4 - j)]).epsilon(1e-12));
+  for (int j = 0; j < 4; ++j)
+    CHECK(a[static_cast<size_t>(j)] == Approx(tf.den[static_cast<size_t>(4 - j)]).epsilon(1e-12));
 }
 
-TEST_CASE("the recursion equals pdilc's exact ZOH simulation (whole-sample delay)", "[identification][recursion]") {
+TEST_CASE("the recursion equals pdilc's exact ZOH simulation (whole-sample delay)",
+          "[identification][recursion]") {
   const Stage& st = builtin_paper_stage();
   for (int axis = 0; axis < 2; ++axis) {
     AxisModel a = st.axis(axis);
@@ -77,7 +81,8 @@ TEST_CASE("the split-input form is exact for fractional delays", "[identificatio
   CHECK(worst < 1e-10 * peak);
 }
 
-TEST_CASE("Jet derivatives through the recursion match finite differences", "[identification][recursion]") {
+TEST_CASE("Jet derivatives through the recursion match finite differences",
+          "[identification][recursion]") {
   const TransferFunction tf{{6.878e-5, -0.1402, 5.291}, {1.0, 5.795, 5.564}};
   const auto u = square_input(800, 20, 150, 1.0);
   ParameterLayout L{{2, 2}, true};
@@ -106,7 +111,8 @@ TEST_CASE("Jet derivatives through the recursion match finite differences", "[id
   }
 }
 
-TEST_CASE("the projected linear part recovers the numerator and offset for the true poles", "[identification][recursion]") {
+TEST_CASE("the projected linear part recovers the numerator and offset for the true poles",
+          "[identification][recursion]") {
   const TransferFunction tf{{-0.0631, 2.132}, {1.0, 2.76, 2.127}};
   AxisModel a;
   a.plant = tf;

@@ -1,0 +1,86 @@
+// Issue 4, "Performance": a 5 s log at 1 kHz identified in <= 0.1 s with a known delay and
+// <= 0.5 s with --delay auto. The logs: the paper's Gy (eq. (25)) behind a 20 ms input delay,
+// and Gx without delay, under one unit step at 0.5 s, noise 0.5 % of the peak (fixed seeds).
+//   build/bench_identify --benchmark_min_time=2
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "identification/identify.hpp"
+#include "identification/log_synthesis.hpp"
+#include "plants/stage_file.hpp"
+
+using namespace pdilc;
+using namespace pdilc::ident;
+
+namespace {
+
+IoLog five_second_log(int axis, int delay_samples, std::uint64_t seed) {
+  AxisModel a = builtin_paper_stage().axis(axis);
+  a.delay_samples = delay_samples;
+  const auto u = step_input(5000, 500, 1.0);
+  return noisy_log(u, simulate_open_loop(a, 1e-3, u), 1e-3, 0.005, 0.0, seed, "bench");
+}
+
+void run(benchmark::State& state, const IoLog& log, const IdentifyOptions& opt) {
+  FitReport r;
+  for (auto _ : state) {
+    r = identify(log, opt);
+    benchmark::DoNotOptimize(
+        r);  // (a double member: GCC picks the "r" alternative and clobbers it)
+  }
+  if (!r.usable()) state.SkipWithError("fit not usable");
+  if (std::getenv("PDILC_BENCH_VERBOSE")) std::fprintf(stderr, "%s", r.summary().c_str());
+  state.counters["fit_percent"] = r.fit_percent;
+  state.counters["delay_ms"] = r.delay_s * 1e3;
+  state.counters["iterations"] = r.iterations;
+}
+
+void BM_Identify_Gy_KnownDelay(benchmark::State& state) {
+  const IoLog log = five_second_log(1, 20, 11);
+  IdentifyOptions opt;
+  opt.orders = ModelOrders{1, 2};
+  opt.delay_mode = DelayMode::kFixed;
+  opt.delay_s = 0.020;
+  run(state, log, opt);
+}
+
+void BM_Identify_Gy_AutoDelay(benchmark::State& state) {
+  const IoLog log = five_second_log(1, 20, 11);
+  IdentifyOptions opt;
+  opt.orders = ModelOrders{1, 2};
+  opt.delay_mode = DelayMode::kAuto;
+  run(state, log, opt);
+}
+
+void BM_Identify_Gx_NoDelay(benchmark::State& state) {
+  const IoLog log = five_second_log(0, 0, 12);
+  IdentifyOptions opt;
+  opt.orders = ModelOrders{1, 2};
+  run(state, log, opt);
+}
+
+void BM_Identify_Gx_AutoDelay(benchmark::State& state) {
+  const IoLog log = five_second_log(0, 0, 12);
+  IdentifyOptions opt;
+  opt.orders = ModelOrders{1, 2};
+  opt.delay_mode = DelayMode::kAuto;
+  run(state, log, opt);
+}
+
+void BM_Identify_Gy_OrdersAuto(benchmark::State& state) {
+  const IoLog log = five_second_log(1, 0, 11);
+  IdentifyOptions opt;
+  opt.max_den_order = 3;
+  run(state, log, opt);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Identify_Gy_KnownDelay)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Identify_Gy_AutoDelay)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Identify_Gx_NoDelay)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Identify_Gx_AutoDelay)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Identify_Gy_OrdersAuto)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();

@@ -6,11 +6,13 @@
 // the simulator (finite-difference Fisher information), and the errors must lie within 4 of them.
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <filesystem>
 
 #include "ident_test_support.hpp"
 #include "identification/identify.hpp"
 #include "identification/log_synthesis.hpp"
+#include "pdilc/atomic_file.hpp"
 #include "plants/stage_file.hpp"
 
 using namespace pdilc;
@@ -167,4 +169,20 @@ TEST_CASE("reported standard deviations match the spread over noise realisations
   CHECK(spread(b0) == Approx(mean(sd_b0)).epsilon(0.3));
   CHECK(spread(a0) == Approx(mean(sd_a0)).epsilon(0.3));
   CHECK(mean(b0) == Approx(truth.num[1]).margin(3.0 * mean(sd_b0) / std::sqrt(runs)));
+}
+
+TEST_CASE("examples/make_paper_logs regenerates the bundled logs byte for byte",
+          "[identification][bundled]") {
+  const std::string exe = std::string(PDILC_BINARY_DIR) + "/example_make_paper_logs";
+  REQUIRE(std::filesystem::exists(exe));  // built by the default target (cmake --build build)
+  const auto dir = std::filesystem::temp_directory_path() / "pdilc_make_paper_logs";
+  std::filesystem::create_directories(dir);
+  const std::string cmd = exe + " " + dir.string() + " > /dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  for (const char* axis : {"x", "y"}) {
+    const std::string made =
+        (dir / std::filesystem::path(bundled_log_path(axis)).filename()).string();
+    INFO(made);
+    CHECK(read_file(made) == read_file(bundled_log_path(axis)));
+  }
 }

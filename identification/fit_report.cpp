@@ -267,6 +267,9 @@ AxisModel load_identified_axis(const std::string& path) {
   const TomlTable root(doc, "");
   const auto id = root.optional_table("identified");
   if (!id) root.fail_at("identified", "missing: not an axis file written by `pdilc identify`");
+  id->allow_only({"tool", "source", "ts_s", "samples", "num_order", "den_order", "fit_percent",
+                  "residual_std", "delay_s_estimate", "stddev_delay_s_estimate", "delay_rounded",
+                  "dc_gain", "stddev_num", "stddev_den", "stddev_delay_s", "stddev_offset"});
   const double ts = id->number("ts_s");
   if (!(ts > 0.0)) id->fail_at("ts_s", "expected a sample period > 0 [s]");
   AxisModel axis = axis_from_toml(root, ts);
@@ -277,6 +280,29 @@ AxisModel load_identified_axis(const std::string& path) {
   }
   require(axis.plant.is_stable(), path, ": the plant is not stable (poles ",
           format_complex_list(axis.plant.poles()), ")");
+  // The informational entries must agree with the model they describe.
+  const long m = id->integer_or("num_order", static_cast<long>(axis.plant.num.size()) - 1);
+  const long n = id->integer_or("den_order", static_cast<long>(axis.plant.den.size()) - 1);
+  if (m != static_cast<long>(axis.plant.num.size()) - 1)
+    id->fail_at("num_order", "= " + std::to_string(m) + ": num has " +
+                                 std::to_string(axis.plant.num.size()) + " coefficients");
+  if (n != static_cast<long>(axis.plant.den.size()) - 1)
+    id->fail_at("den_order", "= " + std::to_string(n) + ": den has " +
+                                 std::to_string(axis.plant.den.size()) + " coefficients");
+  if (id->has("fit_percent")) {
+    const double f = id->number("fit_percent");
+    if (!(f <= 100.0)) id->fail_at("fit_percent", "expected a fit percent <= 100");
+  }
+  if (id->has("samples") && id->integer_or("samples", 0) < 1)
+    id->fail_at("samples", "expected an integer >= 1");
+  for (const char* key : {"stddev_num", "stddev_den"})
+    if (id->has(key))
+      for (double v : id->numbers(key))
+        if (!(v >= 0.0)) id->fail_at(key, "expected standard deviations >= 0");
+  if (id->has("stddev_num") && id->numbers("stddev_num").size() != axis.plant.num.size())
+    id->fail_at("stddev_num", "expected one entry per num coefficient");
+  if (id->has("stddev_den") && id->numbers("stddev_den").size() != axis.plant.den.size())
+    id->fail_at("stddev_den", "expected one entry per den coefficient");
   return axis;
 }
 

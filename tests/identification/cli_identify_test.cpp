@@ -188,3 +188,28 @@ TEST_CASE("identify refuses bad input and writes no file for an unusable fit",
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("cannot open"));
 }
+
+TEST_CASE("identified axis files are checked when loaded", "[identification][cli]") {
+  const std::string good = tmp("gy_axis_check.toml");
+  REQUIRE(run_cli("identify " + bundled_log_path("y") + " --den-order 2 --out " + good).status ==
+          0);
+  const std::string text = read_file(good);
+  const auto tamper = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const auto pos = t.find(from);
+    REQUIRE(pos != std::string::npos);
+    t.replace(pos, from.size(), to);
+    const std::string p = tmp("tampered.toml");
+    write_file_atomic(p, t);
+    return p;
+  };
+  REQUIRE_THROWS_WITH(load_identified_axis(tamper("num_order = 1", "num_order = 2")),
+                      Contains("identified.num_order: = 2: num has 2 coefficients"));
+  REQUIRE_THROWS_WITH(load_identified_axis(tamper("ts_s = 0.001", "ts_s = -1.0")),
+                      Contains("identified.ts_s"));
+  REQUIRE_THROWS_WITH(
+      load_identified_axis(tamper("\n[identified]\n", "\n[identified]\nmystery = 1\n")),
+      Contains("mystery"));
+  REQUIRE_THROWS_WITH(load_identified_axis(tamper("den = [1.0, ", "den = [1.0, -")),
+                      Contains("not stable"));
+}

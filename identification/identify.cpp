@@ -180,6 +180,8 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     std::string origin;
   };
   std::vector<Probe> probes;
+  // Noise floor of the output error: SSE ~ N sigma^2, sigma from the log's second differences.
+  const double floor_sse = static_cast<double>(N) * facts.noise_std * facts.noise_std;
   for (const auto& s : starts) {
     const double w_s = pole_scale(s.poles);
     const auto a = scaled_den(s.poles, w_s);
@@ -198,6 +200,8 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
     co.covariance = false;
     co.max_iterations = std::min(opt.ceres.max_iterations, 6);
     probes.push_back({ceres_fit(log, L, w_s, fixed_delay, max_delay + 1.0, theta, co), s.origin});
+    // A probe already at the noise floor is in the global basin: no need to probe the rest.
+    if (probes.back().fit.sse < 1.3 * floor_sse) break;
   }
   std::sort(probes.begin(), probes.end(),
             [](const Probe& a, const Probe& b) { return a.fit.sse < b.fit.sse; });
@@ -205,7 +209,6 @@ FitReport fit_orders(const IoLog& log, const IdentifyOptions& opt, const ModelOr
   // Phase 3: the best probes to convergence. When the best already sits at the noise floor
   // (SSE ~ N sigma^2 with sigma from the log's second differences) it is in the global basin
   // and the others are not worth refining.
-  const double floor_sse = static_cast<double>(N) * facts.noise_std * facts.noise_std;
   CeresFitResult best;
   bool have = false;
   std::string origin;

@@ -1,4 +1,6 @@
 // Issue 4, "Bad input": every refusal names what is wrong; unusable outcomes are statuses.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -15,7 +17,9 @@ using Catch::Contains;
 namespace {
 
 std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("pdilc_ident_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("pdilc_ident_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 IoLog first_order_log(std::size_t n, std::uint64_t seed = 1) {

@@ -4,6 +4,8 @@
 // identified coefficients are checked against their own uncertainty: the reported standard
 // deviations must match the Cramér-Rao bound computed independently from the true model with
 // the simulator (finite-difference Fisher information), and the errors must lie within 4 of them.
+#include <unistd.h>
+
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <cstdlib>
@@ -175,7 +177,8 @@ TEST_CASE("examples/make_paper_logs regenerates the bundled logs byte for byte",
           "[identification][bundled]") {
   const std::string exe = std::string(PDILC_BINARY_DIR) + "/example_make_paper_logs";
   REQUIRE(std::filesystem::exists(exe));  // built by the default target (cmake --build build)
-  const auto dir = std::filesystem::temp_directory_path() / "pdilc_make_paper_logs";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("pdilc_make_paper_logs_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string cmd = exe + " " + dir.string() + " > /dev/null";
   REQUIRE(std::system(cmd.c_str()) == 0);

@@ -1,4 +1,6 @@
 // `pdilc identify` end to end: the built binary on real files; exit status, stdout and stderr.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -24,7 +26,9 @@ struct Run {
 };
 
 std::string tmp(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "pdilc_cli_identify";
+  // One directory per process: ctest -j runs the test cases of this file side by side.
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("pdilc_cli_identify_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }

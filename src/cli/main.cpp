@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add_demo_command(app);
   add_reproduce_command(app);
   // SUBCOMMANDS
+  add_identify_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -14,6 +14,7 @@ void on_run(CLI::App* sub, Action action);
 void add_simulate_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
+void add_tune_command(CLI::App& app);
 void add_identify_command(CLI::App& app);
 
 }  // namespace pdilc::cli

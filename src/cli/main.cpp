@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add_simulate_command(app);
   add_demo_command(app);
   add_reproduce_command(app);
+  add_tune_command(app);
   // SUBCOMMANDS
   add_identify_command(app);
   try {

@@ -5,6 +5,7 @@
 
 #include "pdilc/error.hpp"
 #include "pdilc/toml_fields.hpp"
+#include "identification/fit_report.hpp"
 #include "plants/stage_file.hpp"
 
 namespace pdilc::cli {
@@ -23,14 +24,26 @@ void ScenarioOptions::add_to(CLI::App* app, bool with_integrator) {
 
 Stage ScenarioOptions::load_stage() const {
   Stage s = pdilc::load_stage(stage);
-  const auto replace = [&](AxisModel& axis, const std::string& file) {
+  // An axis file replaces the plant (and delay) and keeps the stage's gains. A file written by
+  // `pdilc identify` is checked as such, including its sample period.
+  const auto replace = [&](AxisModel& axis, const std::string& file, const char* option) {
     if (file.empty()) return;
-    const AxisModel a = axis_from_toml(TomlTable(parse_toml_file(file), ""), s.ts_s);
+    const TomlValue doc = parse_toml_file(file);
+    const TomlTable root(doc, "");
+    AxisModel a;
+    if (root.has("identified")) {
+      a = ident::load_identified_axis(file);
+      const double ts = root.table("identified").number("ts_s");
+      require(std::abs(ts - s.ts_s) <= 1e-9 * s.ts_s, option, " ", file, ": identified at ts_s = ", ts,
+              " s but the stage samples at ", s.ts_s, " s");
+    } else {
+      a = axis_from_toml(root, s.ts_s);
+    }
     axis.plant = a.plant;
     axis.delay_samples = a.delay_samples;
   };
-  replace(s.x, axis_x);
-  replace(s.y, axis_y);
+  replace(s.x, axis_x, "--axis-x");
+  replace(s.y, axis_y, "--axis-y");
   s.validate();
   return s;
 }

@@ -37,6 +37,16 @@ AxisSimulator::AxisSimulator(const AxisModel& axis, double ts_s, Integrator inte
           ": choose other feedback gains");
 }
 
+AxisSimulator AxisSimulator::with_feedback(const PidGains& g) const {
+  AxisSimulator s = *this;
+  s.axis_.feedback = g;
+  s.loop_ = loop_.with_pid(g);
+  const auto stab = check_stability(s.loop_);
+  require(stab.stable, name_, ": feedback PID (kp = ", g.kp, ", ki = ", g.ki, ", kd = ", g.kd, ") gives an ",
+          stab.summary(), ": choose other feedback gains");
+  return s;
+}
+
 void AxisSimulator::run(const double* r, const double* uff, std::size_t n, double* y,
                         double* u) const {
   if (integrator_ == Integrator::exact)

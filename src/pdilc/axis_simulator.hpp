@@ -23,6 +23,10 @@ class AxisSimulator {
   AxisSimulator(const AxisModel& axis, double ts_s, Integrator integrator, const std::string& name,
                 const CvodeOptions& cvode = {});
 
+  // The same axis under other feedback gains, without re-discretising the plant (the tuner's
+  // inner loop). Throws like the constructor if that closed loop is unstable.
+  AxisSimulator with_feedback(const PidGains& gains) const;
+
   // r: what the PID sees [µm]; uff: added to the PID output (nullptr: none); y, u: n samples.
   void run(const double* r, const double* uff, std::size_t n, double* y, double* u) const;
 

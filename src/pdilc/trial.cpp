@@ -26,14 +26,24 @@ TrialRunner::TrialRunner(const Stage& stage, const Trajectory& trajectory, Integ
                   AxisSimulator(stage.y, stage.ts_s, integrator, "y", cvode), trajectory) {}
 
 TrialRunner::TrialRunner(const AxisSimulator& x, const AxisSimulator& y, const Trajectory& trajectory)
-    : x_(x), y_(y), trajectory_(trajectory), contour_(make_contour_reference(trajectory)) {
+    : x_(x),
+      y_(y),
+      trajectory_(std::make_shared<const Trajectory>(trajectory)),
+      contour_(std::make_shared<const ContourReference>(make_contour_reference(trajectory))) {
   require(std::abs(trajectory.ts_s - x.ts_s()) <= 1e-12 * x.ts_s(), "trajectory ", trajectory.name,
           ": sampled at ", trajectory.ts_s, " s but the stage's ts_s = ", x.ts_s(), " s");
 }
 
+TrialRunner TrialRunner::with_feedback(const PidGains& x, const PidGains& y) const {
+  TrialRunner r = *this;
+  r.x_ = x_.with_feedback(x);
+  r.y_ = y_.with_feedback(y);
+  return r;
+}
+
 void TrialRunner::run_axis(int axis, const double* l, Architecture arch, AxisTrace& out) const {
   const std::size_t n = size();
-  const std::vector<double>& ref = axis == 0 ? trajectory_.x : trajectory_.y;
+  const std::vector<double>& ref = axis == 0 ? trajectory_->x : trajectory_->y;
   out.r = ref;
   out.y.resize(n), out.e.resize(n), out.u.resize(n);
   if (l) out.l.assign(l, l + n);
@@ -51,7 +61,7 @@ void TrialRunner::run_axis(int axis, const double* l, Architecture arch, AxisTra
     out.e[k] = ref[k] - out.y[k];
     if (!std::isfinite(out.y[k]) || !std::isfinite(out.u[k]))
       fail(sim.name(), ": the simulation produced a non-finite value at sample ", k, " (t = ",
-           trajectory_.t[k], " s): the loop or the learned signal has diverged");
+           trajectory_->t[k], " s): the loop or the learned signal has diverged");
   }
 }
 
@@ -67,7 +77,7 @@ void TrialRunner::finish(TrialTrace& out, bool contour) const {
   out.rms_y = rms(out.y.e);
   if (contour) {
     out.contour.resize(size());
-    contour_.exact(out.x.y.data(), out.y.y.data(), out.contour.data());
+    contour_->exact(out.x.y.data(), out.y.y.data(), out.contour.data());
     out.rms_contour = rms(out.contour);
   } else {
     out.contour.clear();

@@ -1,6 +1,7 @@
 #pragma once
 // One trial of the two-axis stage on a trajectory: both feedback loops, the learned signals
 // they receive, and the resulting errors. A trial is what a learning controller repeats.
+#include <memory>
 #include <vector>
 
 #include "pdilc/architecture.hpp"
@@ -44,15 +45,19 @@ class TrialRunner {
   // have been run.
   void finish(TrialTrace& trace, bool contour = true) const;
 
-  const Trajectory& trajectory() const { return trajectory_; }
-  const ContourReference& contour() const { return contour_; }
+  // The same stage and trajectory under other feedback gains (the contour reference is kept).
+  TrialRunner with_feedback(const PidGains& x, const PidGains& y) const;
+
+  const Trajectory& trajectory() const { return *trajectory_; }
+  const ContourReference& contour() const { return *contour_; }
   const AxisSimulator& axis(int i) const { return i == 0 ? x_ : y_; }
-  std::size_t size() const { return trajectory_.size(); }
+  std::size_t size() const { return trajectory_->size(); }
 
  private:
   AxisSimulator x_, y_;
-  Trajectory trajectory_;
-  ContourReference contour_;
+  // Shared, immutable: copies of a runner (with_feedback) cost nothing per sample.
+  std::shared_ptr<const Trajectory> trajectory_;
+  std::shared_ptr<const ContourReference> contour_;
 };
 
 ContourReference make_contour_reference(const Trajectory& trajectory);

@@ -1,0 +1,177 @@
+#include "tuning/parameter_space.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "pdilc/error.hpp"
+
+namespace pdilc {
+namespace {
+
+const char* kNames[] = {"fb.x.kp",    "fb.x.ki",    "fb.x.kd",    "fb.y.kp",    "fb.y.ki",    "fb.y.kd",
+                        "learn.x.kp", "learn.x.ki", "learn.x.kd", "learn.y.kp", "learn.y.ki", "learn.y.kd",
+                        "q.forget",   "q.cutoff_hz", "dx"};
+
+double parse_number(const std::string& text, const std::string& option) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v))
+    fail(option, ": \"", text, "\" is not a number");
+  return v;
+}
+
+PidGains& gains_of(TuneCandidate& c, const std::string& name) {
+  const int axis = name[name.find('.') + 1] == 'x' ? 0 : 1;
+  return name.rfind("fb.", 0) == 0 ? c.feedback[axis] : c.learning[axis];
+}
+
+}  // namespace
+
+double candidate_value(const TuneCandidate& c, const std::string& name) {
+  if (name == "q.forget") return c.q_forgetting;
+  if (name == "q.cutoff_hz") return c.q_cutoff_hz;
+  if (name == "dx") return c.dx_um ? *c.dx_um : 0.0;
+  const PidGains& g = gains_of(const_cast<TuneCandidate&>(c), name);
+  const std::string term = name.substr(name.rfind('.') + 1);
+  return term == "kp" ? g.kp : term == "ki" ? g.ki : g.kd;
+}
+
+void set_candidate_value(TuneCandidate& c, const std::string& name, double v) {
+  if (name == "q.forget") c.q_forgetting = v;
+  else if (name == "q.cutoff_hz") c.q_cutoff_hz = v;
+  else if (name == "dx") c.dx_um = v > 0.0 ? std::optional<double>(v) : std::nullopt;
+  else {
+    PidGains& g = gains_of(c, name);
+    const std::string term = name.substr(name.rfind('.') + 1);
+    (term == "kp" ? g.kp : term == "ki" ? g.ki : g.kd) = v;
+  }
+}
+
+ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind controller, double step) {
+  ParameterSpace s;
+  for (const char* n : kNames) s.params_.push_back({n});
+  for (int a = 0; a < 2; ++a) {
+    const std::string ax = Stage::axis_name(a);
+    const AxisModel& axis = stage.axis(a);
+    // Feedback PID: a decade or two around the stage's gains, on a log scale.
+    s.set_free("fb." + ax + ".kp", 0.3, 60.0, Scale::log);
+    s.set_free("fb." + ax + ".ki", 0.05, 200.0, Scale::log);
+    s.set_free("fb." + ax + ".kd", 1e-3, 5.0, Scale::log);
+    // Learning gains: either sign (a non-minimum-phase loop can need a < 0); kd scaled so that
+    // kd/h spans [-2, 2] for the learning grid's step h (eq. (20)).
+    s.set_free("learn." + ax + ".kp", -2.0, 2.0, Scale::linear);
+    s.set_fixed("learn." + ax + ".ki", axis.learning.ki);
+    s.set_free("learn." + ax + ".kd", -2.0 * step, 2.0 * step, Scale::linear);
+  }
+  s.set_free("q.forget", 0.9, 1.0, Scale::linear);
+  s.set_free("q.cutoff_hz", 0.5, 200.0, Scale::log);
+  s.set_fixed("dx", 0.0);
+  (void)controller;
+  return s;
+}
+
+ParameterDef& ParameterSpace::find(const std::string& name, const std::string& option) {
+  for (auto& p : params_)
+    if (p.name == name) return p;
+  std::string list;
+  for (const auto& p : params_) list += (list.empty() ? "" : ", ") + p.name;
+  fail(option, ": unknown parameter \"", name, "\" (expected one of: ", list, ")");
+}
+
+const ParameterDef& ParameterSpace::get(const std::string& name) const {
+  return const_cast<ParameterSpace*>(this)->find(name, "parameter");
+}
+
+void ParameterSpace::set_free(const std::string& name, double lower, double upper, Scale scale) {
+  ParameterDef& p = find(name, "--free");
+  require(std::isfinite(lower) && std::isfinite(upper), "--free ", name, ": bounds must be finite");
+  require(lower <= upper, "--free ", name, "=", lower, ":", upper, ": lower bound > upper bound");
+  if (scale == Scale::log)
+    require(lower > 0.0, "--free ", name, "=", lower, ":", upper, ":log: a log scale needs bounds > 0");
+  p.free = true, p.lower = lower, p.upper = upper, p.scale = scale;
+  p.value = scale == Scale::log ? std::sqrt(lower * upper) : 0.5 * (lower + upper);
+}
+
+void ParameterSpace::set_fixed(const std::string& name, double value) {
+  ParameterDef& p = find(name, "--fix");
+  require(std::isfinite(value), "--fix ", name, ": value must be finite");
+  p.free = false, p.value = value;
+}
+
+void ParameterSpace::apply(const std::string& a, const std::string& option) {
+  const auto eq = a.find('=');
+  require(eq != std::string::npos && eq > 0, option, " ", a, ": expected NAME=LO:HI[:log] or NAME=VALUE");
+  const std::string name = a.substr(0, eq), rest = a.substr(eq + 1);
+  find(name, option);
+  std::vector<std::string> parts;
+  std::istringstream is(rest);
+  std::string part;
+  while (std::getline(is, part, ':')) parts.push_back(part);
+  if (parts.size() == 1) {
+    set_fixed(name, parse_number(parts[0], option + " " + a));
+  } else if (parts.size() == 2 || (parts.size() == 3 && (parts[2] == "log" || parts[2] == "lin"))) {
+    const double lo = parse_number(parts[0], option + " " + a), hi = parse_number(parts[1], option + " " + a);
+    require(lo <= hi, option, " ", a, ": lower bound ", lo, " > upper bound ", hi);
+    set_free(name, lo, hi, parts.size() == 3 && parts[2] == "log" ? Scale::log : Scale::linear);
+  } else {
+    fail(option, " ", a, ": expected NAME=LO:HI[:log] or NAME=VALUE");
+  }
+}
+
+std::size_t ParameterSpace::dimension() const {
+  std::size_t n = 0;
+  for (const auto& p : params_) n += p.free;
+  return n;
+}
+
+std::vector<std::string> ParameterSpace::free_names() const {
+  std::vector<std::string> v;
+  for (const auto& p : params_)
+    if (p.free) v.push_back(p.name);
+  return v;
+}
+
+TuneCandidate ParameterSpace::decode(const std::vector<double>& unit, const TuneCandidate& base) const {
+  require(unit.size() == dimension(), "decode: expected ", dimension(), " coordinates, got ", unit.size());
+  TuneCandidate c = base;
+  std::size_t i = 0;
+  for (const auto& p : params_) {
+    double v = p.value;
+    if (p.free) {
+      const double u = std::min(1.0, std::max(0.0, unit[i++]));  // NLopt's COBYLA may step outside
+      v = p.scale == Scale::log ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
+    }
+    set_candidate_value(c, p.name, v);
+  }
+  return c;
+}
+
+std::vector<double> ParameterSpace::encode(const TuneCandidate& c) const {
+  std::vector<double> u;
+  for (const auto& p : params_) {
+    if (!p.free) continue;
+    const double v = candidate_value(c, p.name);
+    double x = 0.5;
+    if (p.upper > p.lower) {
+      if (p.scale == Scale::log) x = v > 0.0 ? std::log(v / p.lower) / std::log(p.upper / p.lower) : 0.0;
+      else x = (v - p.lower) / (p.upper - p.lower);
+    }
+    u.push_back(std::min(1.0, std::max(0.0, x)));
+  }
+  return u;
+}
+
+std::string ParameterSpace::describe() const {
+  std::ostringstream os;
+  os.precision(6);
+  for (const auto& p : params_) {
+    os << "  " << p.name << ": ";
+    if (p.free) os << "free in [" << p.lower << ", " << p.upper << "]" << (p.scale == Scale::log ? " (log)" : "");
+    else os << "fixed at " << p.value;
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace pdilc

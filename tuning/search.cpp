@@ -1,0 +1,276 @@
+#include "tuning/search.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <nlopt.hpp>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "pdilc/error.hpp"
+
+namespace pdilc {
+
+const char* to_string(TuneTermination t) {
+  switch (t) {
+    case TuneTermination::completed: return "completed";
+    case TuneTermination::max_evals: return "evaluation budget reached";
+    case TuneTermination::max_time: return "time budget reached";
+    case TuneTermination::interrupted: return "interrupted";
+  }
+  return "?";
+}
+
+std::string SearchResult::summary() const {
+  std::ostringstream os;
+  os.precision(4);
+  os << to_string(termination) << " after " << evaluations << " evaluations (" << feasible_evaluations
+     << " feasible) in " << seconds << " s; best " << (found_feasible ? "feasible" : "INFEASIBLE")
+     << " objective " << best.objective << " µm";
+  if (!message.empty()) os << "; " << message;
+  return os.str();
+}
+
+std::vector<std::vector<double>> halton_points(std::size_t count, std::size_t dim, unsigned seed) {
+  static const unsigned primes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89};
+  require(dim <= sizeof primes / sizeof primes[0], "halton_points: at most 24 dimensions, got ", dim);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<double> shift(dim);
+  for (auto& s : shift) s = uni(rng);
+  std::vector<std::vector<double>> pts(count, std::vector<double>(dim));
+  for (std::size_t i = 0; i < count; ++i)
+    for (std::size_t d = 0; d < dim; ++d) {
+      // Radical inverse of i + 1 in base p, then the Cranley-Patterson rotation.
+      double f = 1.0, r = 0.0;
+      for (std::size_t k = i + 1; k > 0; k /= primes[d]) {
+        f /= primes[d];
+        r += f * static_cast<double>(k % primes[d]);
+      }
+      r += shift[d];
+      pts[i][d] = r - std::floor(r);
+    }
+  return pts;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Combo {
+  Architecture architecture;
+  int lead;
+};
+
+class Search {
+ public:
+  Search(const Evaluator& ev, const ParameterSpace& space, const TuneCandidate& base, const std::atomic<bool>* stop,
+         const std::function<void(const SearchStatus&)>& progress)
+      : ev_(ev), space_(space), base_(base), stop_(stop), progress_(progress), S_(ev.settings()) {
+    start_ = Clock::now();
+    for (Architecture a : S_.architectures)
+      for (int m : S_.leads) combos_.push_back({a, m});
+  }
+
+  SearchResult run() {
+    const std::size_t dim = space_.dimension();
+    // Budget: the global stage takes at most half of the evaluations when local starts follow.
+    const long global_budget = S_.local_starts > 0 ? std::max<long>(1, S_.max_evals / 2) : S_.max_evals;
+    const long per_combo = std::max<long>(1, std::min<long>(S_.global_points, global_budget / static_cast<long>(combos_.size())));
+    std::vector<std::pair<std::size_t, std::vector<double>>> jobs;  // (combo, unit point)
+    const auto pts = halton_points(static_cast<std::size_t>(per_combo), dim, S_.seed);
+    for (std::size_t c = 0; c < combos_.size(); ++c) {
+      jobs.push_back({c, space_.encode(base_with(c, base_))});  // the start point itself first
+      for (const auto& p : pts) jobs.push_back({c, p});
+    }
+    phase_ = "global";
+    std::vector<Evaluation> results(jobs.size());
+    std::vector<bool> done(jobs.size(), false);
+    parallel(jobs.size(), [&](std::size_t i) {
+      if (!budget_left()) return;
+      results[i] = evaluate(jobs[i].first, jobs[i].second);
+      done[i] = true;
+    });
+    // Local refinements from the best distinct global points.
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < jobs.size(); ++i)
+      if (done[i]) order.push_back(i);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return results[a].better_than(results[b]); });
+    std::vector<std::size_t> starts;
+    for (std::size_t i : order) {
+      if (static_cast<int>(starts.size()) >= S_.local_starts) break;
+      bool distinct = true;
+      for (std::size_t s : starts)
+        if (jobs[s].first == jobs[i].first && distance(jobs[s].second, jobs[i].second) < 0.05) distinct = false;
+      if (distinct) starts.push_back(i);
+    }
+    if (!starts.empty() && dim > 0 && budget_left()) {
+      phase_ = "local";
+      const long remaining = S_.max_evals - evaluations_.load();
+      const long per_start = std::max<long>(1, remaining / static_cast<long>(starts.size()));
+      parallel(starts.size(), [&](std::size_t k) { local(jobs[starts[k]].first, jobs[starts[k]].second, per_start); });
+    }
+    return finish();
+  }
+
+ private:
+  TuneCandidate base_with(std::size_t combo, TuneCandidate c) const {
+    c.architecture = combos_[combo].architecture;
+    c.lead = combos_[combo].lead;
+    return c;
+  }
+
+  static double distance(const std::vector<double>& a, const std::vector<double>& b) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
+    return std::sqrt(s);
+  }
+
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  bool budget_left() {
+    if (stop_ && stop_->load()) return (termination_ = TuneTermination::interrupted, false);
+    if (elapsed() >= S_.max_time_s) return (termination_ = TuneTermination::max_time, false);
+    if (evaluations_.load() >= S_.max_evals) return (termination_ = TuneTermination::max_evals, false);
+    return true;
+  }
+
+  // Runs f(0..count-1) on the worker threads, each index once.
+  template <class F>
+  void parallel(std::size_t count, F&& f) {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    const int threads = std::max(1, std::min<int>(S_.threads, static_cast<int>(count)));
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back([&] {
+        for (std::size_t i = next++; i < count; i = next++) f(i);
+      });
+    for (auto& t : pool) t.join();
+  }
+
+  Evaluation evaluate(std::size_t combo, const std::vector<double>& unit) {
+    Evaluation e;
+    try {
+      e = ev_.evaluate(space_.decode(unit, base_with(combo, base_)));
+    } catch (const std::exception& ex) {
+      // Never let an exception cross into NLopt: an unusable point is a penalty.
+      e.candidate = space_.decode(unit, base_with(combo, base_));
+      e.objective = ev_.penalty();
+      e.constraints.g.assign(8, 1e3);
+      std::lock_guard<std::mutex> lock(m_);
+      if (errors_.empty()) errors_ = ex.what();
+    }
+    ++evaluations_;
+    std::lock_guard<std::mutex> lock(m_);
+    if (e.feasible()) ++feasible_;
+    else if (!e.constraints.g.empty()) ++violated_[e.constraints.worst().substr(0, e.constraints.worst().find(" ("))];
+    if (!have_best_ || e.better_than(best_)) best_ = e, have_best_ = true;
+    if (progress_ && elapsed() - last_progress_ > 0.25) {
+      last_progress_ = elapsed();
+      progress_({evaluations_.load(), elapsed(), S_.max_time_s, best_.objective, best_.feasible(), phase_});
+    }
+    return e;
+  }
+
+  void local(std::size_t combo, std::vector<double> x, long budget) {
+    const std::size_t dim = x.size();
+    struct Cache {
+      std::vector<double> x;
+      Evaluation e;
+      bool valid = false;
+    } cache;
+    long used = 0;
+    const auto at = [&](const double* p) -> const Evaluation& {
+      std::vector<double> v(p, p + dim);
+      if (!cache.valid || v != cache.x) {
+        cache.x = v;
+        cache.e = evaluate(combo, v);
+        cache.valid = true;
+        ++used;
+      }
+      return cache.e;
+    };
+    nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(dim));
+    opt.set_lower_bounds(std::vector<double>(dim, 0.0));
+    opt.set_upper_bounds(std::vector<double>(dim, 1.0));
+    opt.set_maxeval(static_cast<int>(std::min<long>(budget, 1000000)));
+    opt.set_xtol_rel(1e-4);
+    opt.set_ftol_rel(1e-7);
+    opt.set_initial_step(0.05);
+    struct Ctx {
+      Search* self;
+      decltype(at)* at;
+      nlopt::opt* opt;
+    } ctx{this, &at, &opt};
+    opt.set_min_objective(
+        [](unsigned, const double* p, double*, void* data) -> double {
+          auto* c = static_cast<Ctx*>(data);
+          if (!c->self->budget_left()) c->opt->force_stop();
+          return (*c->at)(p).objective;
+        },
+        &ctx);
+    opt.add_inequality_mconstraint(
+        [](unsigned m, double* result, unsigned, const double* p, double*, void* data) {
+          auto* c = static_cast<Ctx*>(data);
+          const Evaluation& e = (*c->at)(p);
+          for (unsigned i = 0; i < m; ++i) result[i] = i < e.constraints.g.size() ? e.constraints.g[i] : 0.0;
+        },
+        &ctx, std::vector<double>(8, 1e-9));
+    double f = 0.0;
+    try {
+      opt.optimize(x, f);
+    } catch (const nlopt::forced_stop&) {
+    } catch (const nlopt::roundoff_limited&) {
+    } catch (const std::exception& ex) {
+      std::lock_guard<std::mutex> lock(m_);
+      if (errors_.empty()) errors_ = std::string("local search: ") + ex.what();
+    }
+    (void)used;
+  }
+
+  SearchResult finish() {
+    SearchResult r;
+    r.best = best_;
+    r.found_feasible = have_best_ && best_.feasible();
+    r.evaluations = evaluations_.load();
+    r.feasible_evaluations = feasible_;
+    r.seconds = elapsed();
+    r.termination = termination_;
+    r.message = errors_.empty() ? "" : "first error inside an evaluation: " + errors_;
+    long most = 0;
+    for (const auto& [name, count] : violated_)
+      if (count > most) most = count, r.most_violated = name;
+    return r;
+  }
+
+  const Evaluator& ev_;
+  const ParameterSpace& space_;
+  TuneCandidate base_;
+  const std::atomic<bool>* stop_;
+  std::function<void(const SearchStatus&)> progress_;
+  const TuneSettings& S_;
+  std::vector<Combo> combos_;
+  Clock::time_point start_;
+  std::atomic<long> evaluations_{0};
+  std::mutex m_;
+  Evaluation best_;
+  bool have_best_ = false;
+  long feasible_ = 0;
+  std::map<std::string, long> violated_;
+  std::string errors_;
+  std::string phase_ = "global";
+  double last_progress_ = -1.0;
+  TuneTermination termination_ = TuneTermination::completed;
+};
+
+}  // namespace
+
+SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space, const TuneCandidate& base,
+                        const std::atomic<bool>* stop, const std::function<void(const SearchStatus&)>& progress) {
+  return Search(evaluator, space, base, stop, progress).run();
+}
+
+}  // namespace pdilc

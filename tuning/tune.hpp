@@ -1,0 +1,55 @@
+#pragma once
+// `pdilc tune` as a library call: the baseline (the paper's gains in the configuration
+// `reproduce` uses), the search, the certification of the best point by the full convergence
+// analysis, and the report (table, figures, tuned config, JSON).
+#include <atomic>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pdilc/convergence.hpp"
+#include "tuning/search.hpp"
+#include "tuning/tuned_config.hpp"
+
+namespace pdilc {
+
+struct TuneRequest {
+  Stage stage;                     // nominal plants and the baseline (paper) gains
+  Trajectory trajectory;
+  TuneSettings settings;
+  ParameterSpace space;
+  std::vector<Stage> perturbed;    // robust option: perturbed copies of `stage`
+};
+
+struct TuneOutcome {
+  SearchResult search;
+  Evaluation baseline;             // the stage's gains, parallel, Q = none, m = 1
+  LearningRun baseline_run, tuned_run;
+  LearningSetup baseline_setup, tuned_setup;
+  ConvergenceReport certificate;   // full analysis of the tuned point
+  bool certified_monotonic = false;
+  TunedConfig config;
+  double seconds = 0.0;
+  std::string summary() const;
+};
+
+// The paper's-gains candidate: the stage's feedback and learning gains, parallel, Q = none, m = 1.
+TuneCandidate baseline_candidate(const Stage& stage);
+
+// Throws pdilc::Error for bad settings, a time budget shorter than one evaluation, or when no
+// evaluated point is feasible (naming the constraint).
+TuneOutcome run_tune(const TuneRequest& request, const std::atomic<bool>* stop = nullptr,
+                     const std::function<void(const SearchStatus&)>& progress = {});
+
+std::string format_tune_table(const TuneOutcome& o);
+nlohmann::json tune_to_json(const TuneOutcome& o);
+// report.md, figures and tuned.toml in `dir`; returns the markdown.
+std::string write_tune_report(const TuneRequest& request, const TuneOutcome& o, const std::string& dir);
+
+// Perturbed copies of a stage within identified standard deviations (num/den per axis; empty
+// vectors leave that axis nominal), drawn with a fixed seed; unstable draws are redrawn.
+std::vector<Stage> perturbed_stages(const Stage& stage, const std::vector<double> std_num[2],
+                                    const std::vector<double> std_den[2], int count, double sigma, unsigned seed);
+
+}  // namespace pdilc

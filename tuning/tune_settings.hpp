@@ -1,0 +1,41 @@
+#pragma once
+// What `pdilc tune` optimises and under which constraints (issue 5), and its search budget.
+#include <string>
+#include <vector>
+
+#include "pdilc/architecture.hpp"
+#include "pdilc/learning_setup.hpp"
+
+namespace pdilc {
+
+struct TuneSettings {
+  ControllerKind controller = ControllerKind::pdilc;
+  int iterations = 100;            // J: the objective is the contour RMS after J iterations
+  // Objective = RMS contour(J) + weight_axes (RMS x(J) + RMS y(J)) + weight_speed mean_j RMS contour(j).
+  double weight_axes = 0.0;
+  double weight_speed = 0.0;
+  // Constraints, each with a margin.
+  double ms_max = 2.0;             // sensitivity peak of each feedback loop: Ms <= ms_max
+  double rho_margin = 0.0;         // eq. (23): rho <= 1 - rho_margin
+  double monotonic_margin = 0.01;  // sigma (or the Toeplitz frequency bound) <= 1 - margin
+  double u_margin = 0.0;           // max |u| <= (1 - u_margin) u_limit, where the stage has one
+  // Enumerated settings, searched around the continuous search.
+  std::vector<Architecture> architectures{Architecture::parallel, Architecture::serial};
+  std::vector<int> leads{1};
+  int q_order = 2;                 // Butterworth order when a low-pass cutoff is set
+  // Search.
+  unsigned seed = 1;               // fixes the low-distribution shift: same seed, same result
+  int global_points = 384;         // low-discrepancy points per enumerated combination
+  int local_starts = 4;            // local refinements from the best global points
+  long max_evals = 4000;           // all evaluations, global and local
+  double max_time_s = 60.0;        // wall-clock budget [s]
+  int threads = 2;                 // objective evaluations in parallel
+  // Robust option: worst case over the nominal plant and `robust_plants` perturbed plants.
+  bool robust = false;
+  int robust_plants = 6;
+  double robust_sigma = 1.0;       // perturbation size in identified standard deviations
+
+  void validate() const;           // throws naming the option
+};
+
+}  // namespace pdilc

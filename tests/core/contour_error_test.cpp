@@ -588,3 +588,45 @@ TEST_CASE("one contour reference serves many threads at once", "[contour]") {
     for (std::size_t t = 0; t < paths.size(); ++t) REQUIRE(parallel[t] == serial[t]);
   }
 }
+
+TEST_CASE("graph contour: coarse chords and cold starts still give the exact nearest point",
+          "[contour]") {
+  // Coarse chords (deviation up to 0.5 µm) make the chord bounds loose and cold cursors force the
+  // search from scratch; a tight parabola (radius of curvature 20 µm at the vertex) puts many
+  // points beyond the centre of curvature. None of it may cost accuracy.
+  std::mt19937 rng(11);
+  GraphContourSettings coarse;
+  coarse.max_deviation_um = 0.5;
+  coarse.max_turn_rad = 0.5;
+  for (const auto& shape :
+       {make_parabola_shape(400.0, 1000.0), make_parabola_shape(4000.0, 1000.0),
+        make_triangle_shape(1000.0, 300.0, 5.0), make_triangle_shape(1000.0, 300.0, 0.0)}) {
+    for (const GraphContourSettings& settings : {GraphContourSettings{}, coarse}) {
+      const GraphContour contour(shape, settings);
+      std::uniform_real_distribution<double> ux(shape->x_begin() - 20.0, shape->x_end() + 20.0);
+      std::uniform_real_distribution<double> off(-40.0, 40.0);
+      // Random points, plus points just off the axis below the apex or vertex, deeper than the
+      // radius of curvature: two local minima of the distance, only one of them the nearest.
+      std::vector<std::pair<double, double>> pts;
+      for (int i = 0; i < 400; ++i) {
+        const double x = ux(rng);
+        const double xc = std::min(std::max(x, shape->x_begin()), shape->x_end());
+        pts.push_back({x, shape->eval(xc).f + off(rng)});
+      }
+      const double xm = 0.5 * (shape->x_begin() + shape->x_end());
+      for (double a : {-2.0, -0.3, 0.4, 1.0, 3.0})
+        for (double depth : {20.5, 21.0, 22.0, 25.0, 35.0, 60.0})
+          pts.push_back({xm + a, shape->eval(xm).f - depth});
+      for (const auto& pt : pts) {
+        const double px = pt.first, py = pt.second;
+        const double xc = std::min(std::max(px, shape->x_begin()), shape->x_end());
+        ContourCursor cold;
+        const double eps = contour.signed_distance(px, py, cold);
+        const double radius = std::hypot(px - xc, py - shape->eval(xc).f) + 1e-6;
+        INFO(shape->describe() << ", max deviation " << settings.max_deviation_um << ", p = (" << px
+                               << ", " << py << ")");
+        REQUIRE(std::abs(eps - brute_graph(*shape, px, py, radius)) <= 1e-9);
+      }
+    }
+  }
+}

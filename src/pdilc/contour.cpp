@@ -26,6 +26,27 @@ constexpr double kNewtonStepTolUm = 1e-6;
 
 inline double clamp01(double t) { return t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t); }
 
+inline void push_history(ContourCursor& cursor, std::size_t segment, double x) {
+  cursor.segment = segment;
+  cursor.x[2] = cursor.x[1];
+  cursor.x[1] = cursor.x[0];
+  cursor.x[0] = x;
+  cursor.history = std::min(cursor.history + 1, 3);
+}
+
+// Extrapolation of the nearest point's x from the last matches (quadratic from three): on a
+// smooth path it is off by about the third difference, ~1e-6 µm, and one Newton step is enough.
+inline double extrapolate(const ContourCursor& c) {
+  switch (c.history) {
+    case 3:
+      return 3.0 * (c.x[0] - c.x[1]) + c.x[2];
+    case 2:
+      return 2.0 * c.x[0] - c.x[1];
+    default:
+      return c.x[0];
+  }
+}
+
 }  // namespace
 
 void GraphContourSettings::validate() const {
@@ -134,11 +155,13 @@ void GraphContour::subdivide(const Node& a, const Node& b, int depth,
   }
   // A smooth f has |f'(x2) - f'(x1)| <= max|f''| |x2 - x1|: a larger jump hides a corner.
   bool smooth = true;
+  double angle[kSamplesPerChord + 2];
+  for (int i = 0; i <= kSamplesPerChord + 1; ++i) angle[i] = std::atan(s[i].df);
   for (int i = 0; i <= kSamplesPerChord; ++i) {
     const double jump = std::abs(s[i + 1].df - s[i].df);
     const double allowed = 1.5 * m2 * (s[i + 1].x - s[i].x) + 1e-12 * (1.0 + std::abs(s[i].df));
     smooth = smooth && jump <= allowed;
-    turn += std::abs(std::atan(s[i + 1].df) - std::atan(s[i].df));
+    turn += std::abs(angle[i + 1] - angle[i]);
   }
   // Interpolation bound: |f - chord| <= h^2/8 max|f''|.
   const double dev_bound = std::max(dev, m2 * h * h / 8.0);
@@ -270,33 +293,6 @@ GraphContour::Candidate GraphContour::refine(std::size_t first, std::size_t last
   }
   return c;
 }
-
-namespace {
-inline void push_history(ContourCursor& cursor, std::size_t segment, double x) {
-  cursor.segment = segment;
-  cursor.x[3] = cursor.x[2];
-  cursor.x[2] = cursor.x[1];
-  cursor.x[1] = cursor.x[0];
-  cursor.x[0] = x;
-  cursor.history = std::min(cursor.history + 1, 4);
-}
-
-// Quadratic extrapolation of the nearest point's x over two steps, from the matches 2, 3 and 4
-// samples back (history 4): the previous sample's Newton solve is then not on this one's
-// critical path, so consecutive samples overlap in the CPU. Shorter histories extrapolate less.
-inline double extrapolate(const ContourCursor& c) {
-  switch (c.history) {
-    case 4:
-      return 6.0 * c.x[1] - 8.0 * c.x[2] + 3.0 * c.x[3];
-    case 3:
-      return 3.0 * (c.x[0] - c.x[1]) + c.x[2];
-    case 2:
-      return 2.0 * c.x[0] - c.x[1];
-    default:
-      return c.x[0];
-  }
-}
-}  // namespace
 
 bool GraphContour::newton(double px, double py, double x, double m2, double& eps, double& d,
                           double& xs) const {
@@ -590,9 +586,10 @@ PolylineContour::PolylineContour(const double* x, const double* y, std::size_t n
       for (std::size_t v = v0 + 1; v < v1; ++v) {
         const double wx = vx_[v] - b.ax, wy = vy_[v] - b.ay;
         const double t = clamp01((wx * b.dx + wy * b.dy) * b.inv_len2);
-        dmax = std::max(dmax, std::hypot(wx - t * b.dx, wy - t * b.dy));
+        const double ex = wx - t * b.dx, ey = wy - t * b.dy;
+        dmax = std::max(dmax, ex * ex + ey * ey);
       }
-      b.delta = dmax * (1.0 + 1e-12) + 1e-12 * (std::abs(b.ax) + std::abs(b.ay) + 1.0);
+      b.delta = std::sqrt(dmax) * (1.0 + 1e-12) + 1e-12 * (std::abs(b.ax) + std::abs(b.ay) + 1.0);
     }
     levels_.push_back(std::move(level));
   }

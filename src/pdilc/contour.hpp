@@ -30,8 +30,8 @@ namespace pdilc {
 // matches); a wrong or stale cursor costs time, never accuracy. Use a fresh cursor per path.
 struct ContourCursor {
   std::size_t segment = 0;
-  double x[4] = {0.0, 0.0, 0.0, 0.0};  // x of the last nearest points, newest first [µm]
-  int history = 0;                     // how many of x[] are valid
+  double x[3] = {0.0, 0.0, 0.0};  // x of the last nearest points, newest first [µm]
+  int history = 0;                // how many of x[] are valid
 };
 
 // How a graph is resampled into the search polyline (chords between nodes on the curve). Finer

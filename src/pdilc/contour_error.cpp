@@ -111,13 +111,13 @@ ContourReference::ContourReference(std::vector<double> rx, std::vector<double> r
   for (std::size_t i = 0; i < nv; ++i) {
     const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == nv ? i : i + 1;
     const double dx = pl.vertex_x(b) - pl.vertex_x(a), dy = pl.vertex_y(b) - pl.vertex_y(a);
-    const double len = std::hypot(dx, dy);
+    const double len = std::sqrt(dx * dx + dy * dy);
     if (len > 0.0) {
       vtx[i] = dx / len;
       vty[i] = dy / len;
     } else {  // reversal (V_{i-1} = V_{i+1}): the incoming direction
       const double ix = pl.vertex_x(i) - pl.vertex_x(a), iy = pl.vertex_y(i) - pl.vertex_y(a);
-      const double il = std::hypot(ix, iy);
+      const double il = std::sqrt(ix * ix + iy * iy);
       vtx[i] = ix / il;
       vty[i] = iy / il;
     }
@@ -128,7 +128,7 @@ ContourReference::ContourReference(std::vector<double> rx, std::vector<double> r
       const double bx = pl.vertex_x(c + 1) - pl.vertex_x(c),
                    by = pl.vertex_y(c + 1) - pl.vertex_y(c);
       const double cx = ax + bx, cy = ay + by;
-      const double den = std::hypot(ax, ay) * std::hypot(bx, by) * std::hypot(cx, cy);
+      const double den = std::sqrt((ax * ax + ay * ay) * (bx * bx + by * by) * (cx * cx + cy * cy));
       vk[i] = den > 0.0 ? 2.0 * (ax * by - ay * bx) / den : 0.0;
     }
   }
@@ -166,7 +166,7 @@ void ContourReference::precompute_chords() {
       continue;
     }
     const double dx = rx_[m + 1] - rx_[m], dy = ry_[m + 1] - ry_[m];
-    const double len = std::hypot(dx, dy);
+    const double len = std::sqrt(dx * dx + dy * dy);
     chord_x_[k] = dx / len;
     chord_y_[k] = dy / len;
   }

@@ -383,6 +383,22 @@ double GraphContour::signed_distance(double px, double py, ContourCursor& cursor
   return c.eps;
 }
 
+void GraphContour::signed_distances(const double* px, const double* py, std::size_t n,
+                                    double* out) const {
+  ContourCursor cursor;
+  for (std::size_t k = 0; k < n; ++k) out[k] = signed_distance(px[k], py[k], cursor);
+}
+
+double GraphContour::sum_of_squares(const double* px, const double* py, std::size_t n) const {
+  ContourCursor cursor;
+  double s = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double e = signed_distance(px[k], py[k], cursor);
+    s += e * e;
+  }
+  return s;
+}
+
 GraphContour::Candidate GraphContour::search(double px, double py, std::size_t j) const {
   // Full search (corners, beyond a centre of curvature, first sample, jumps of the path).
   const std::size_t n = segs_.size();
@@ -756,6 +772,22 @@ double PolylineContour::signed_distance(double px, double py, ContourCursor& cur
   const double ux = vx_[v] - px, uy = vy_[v] - py;
   const double d = std::sqrt(ux * ux + uy * uy);
   return ux * nvx_[v] + uy * nvy_[v] >= 0.0 ? d : -d;
+}
+
+void PolylineContour::signed_distances(const double* px, const double* py, std::size_t n,
+                                       double* out) const {
+  ContourCursor cursor;
+  for (std::size_t k = 0; k < n; ++k) out[k] = signed_distance(px[k], py[k], cursor);
+}
+
+double PolylineContour::sum_of_squares(const double* px, const double* py, std::size_t n) const {
+  ContourCursor cursor;
+  double s = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double e = signed_distance(px[k], py[k], cursor);
+    s += e * e;
+  }
+  return s;
 }
 
 }  // namespace pdilc

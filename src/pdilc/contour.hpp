@@ -55,6 +55,9 @@ class GraphContour {
   // of the curve (true nearest point on the analytic curve: safeguarded Newton on
   // d/dx |(x, f(x)) - p|^2 inside brackets found on the chords). No allocation.
   double signed_distance(double px, double py, ContourCursor& cursor) const;
+  // The same for n points of one path (a fresh cursor), into out[0..n), or summed as squares.
+  void signed_distances(const double* px, const double* py, std::size_t n, double* out) const;
+  double sum_of_squares(const double* px, const double* py, std::size_t n) const;
 
   const GraphShape& shape() const { return *shape_; }
   std::size_t segment_count() const { return segs_.size(); }
@@ -111,6 +114,9 @@ class PolylineContour {
   // Signed exact distance eps = <q - p, n(q)> [µm] from p to the nearest point of the polyline
   // (the global nearest point: every segment that could be nearer is examined). No allocation.
   double signed_distance(double px, double py, ContourCursor& cursor) const;
+  // The same for n points of one path (a fresh cursor), into out[0..n), or summed as squares.
+  void signed_distances(const double* px, const double* py, std::size_t n, double* out) const;
+  double sum_of_squares(const double* px, const double* py, std::size_t n) const;
 
   std::size_t vertex_count() const { return vx_.size(); }
   double vertex_x(std::size_t i) const { return vx_[i]; }

@@ -189,26 +189,19 @@ void ContourReference::check_actual(const double* px, const double* py) const {
   }
 }
 
-template <class Sink>
-void ContourReference::run_exact(const double* px, const double* py, Sink&& sink) const {
-  check_actual(px, py);
-  ContourCursor cursor;
-  const std::size_t n = size();
-  if (graph_) {
-    for (std::size_t k = 0; k < n; ++k) sink(k, graph_->signed_distance(px[k], py[k], cursor));
-  } else {
-    for (std::size_t k = 0; k < n; ++k) sink(k, polyline_->signed_distance(px[k], py[k], cursor));
-  }
-}
-
 void ContourReference::exact(const double* px, const double* py, double* out) const {
   require(out != nullptr, "contour error: out = null: expected room for ", size(), " samples");
-  run_exact(px, py, [out](std::size_t k, double eps) { out[k] = eps; });
+  check_actual(px, py);
+  if (graph_)
+    graph_->signed_distances(px, py, size(), out);
+  else
+    polyline_->signed_distances(px, py, size(), out);
 }
 
 double ContourReference::exact_rms(const double* px, const double* py) const {
-  double s = 0.0;
-  run_exact(px, py, [&s](std::size_t, double eps) { s += eps * eps; });
+  check_actual(px, py);
+  const double s =
+      graph_ ? graph_->sum_of_squares(px, py, size()) : polyline_->sum_of_squares(px, py, size());
   return std::sqrt(s / static_cast<double>(size()));
 }
 

@@ -60,8 +60,6 @@ class ContourReference {
 
  private:
   void precompute_chords();
-  template <class Sink>
-  void run_exact(const double* px, const double* py, Sink&& sink) const;
   void check_actual(const double* px, const double* py) const;
 
   std::vector<double> rx_, ry_;

@@ -587,27 +587,36 @@ PolylineContour::PolylineContour(const double* x, const double* y, std::size_t n
   tree_.reserve(2 * runs_.size());
   build_tree(0, runs_.size());
 
-  for (std::size_t size = 4; size <= nseg; size *= 4) {
-    std::vector<Block> level(nseg / size);
-    for (std::size_t m = 0; m < level.size(); ++m) {
-      const std::size_t v0 = m * size, v1 = v0 + size;
-      Block& b = level[m];
-      b.ax = vx_[v0];
-      b.ay = vy_[v0];
-      b.dx = vx_[v1] - vx_[v0];
-      b.dy = vy_[v1] - vy_[v0];
-      const double l2 = b.dx * b.dx + b.dy * b.dy;
-      b.inv_len2 = l2 > 0.0 ? 1.0 / l2 : 0.0;  // a closed block's chord is its start point
+  // Skip chords over 4, 16, 64 and 256 segments. Level 1 from the vertices; level l from the
+  // four chords of level l - 1 inside it: their points are within their delta of them, and they
+  // are within the larger end-vertex distance of the long chord (distance to a segment is
+  // convex along a segment).
+  auto dist_to_chord = [&](std::size_t v, std::size_t a, std::size_t b) {
+    const double dx = vx_[b] - vx_[a], dy = vy_[b] - vy_[a];
+    const double l2 = dx * dx + dy * dy;
+    const double wx = vx_[v] - vx_[a], wy = vy_[v] - vy_[a];
+    const double t = l2 > 0.0 ? clamp01((wx * dx + wy * dy) / l2) : 0.0;
+    const double ex = wx - t * dx, ey = wy - t * dy;
+    return std::sqrt(ex * ex + ey * ey);
+  };
+  for (std::size_t l = 1, size = 4; l <= 4 && size <= nseg; ++l, size *= 4) {
+    std::vector<double> delta(nseg - size + 1);
+    for (std::size_t i = 0; i + size <= nseg; ++i) {
+      const std::size_t e = i + size;
       double dmax = 0.0;
-      for (std::size_t v = v0 + 1; v < v1; ++v) {
-        const double wx = vx_[v] - b.ax, wy = vy_[v] - b.ay;
-        const double t = clamp01((wx * b.dx + wy * b.dy) * b.inv_len2);
-        const double ex = wx - t * b.dx, ey = wy - t * b.dy;
-        dmax = std::max(dmax, ex * ex + ey * ey);
+      if (l == 1) {
+        for (std::size_t v = i + 1; v < e; ++v) dmax = std::max(dmax, dist_to_chord(v, i, e));
+      } else {
+        const std::size_t q = size / 4;
+        const std::vector<double>& sub = skip_delta_[l - 2];
+        double dv[5] = {0.0, dist_to_chord(i + q, i, e), dist_to_chord(i + 2 * q, i, e),
+                        dist_to_chord(i + 3 * q, i, e), 0.0};
+        for (int k = 0; k < 4; ++k)
+          dmax = std::max(dmax, sub[i + k * q] + std::max(dv[k], dv[k + 1]));
       }
-      b.delta = std::sqrt(dmax) * (1.0 + 1e-12) + 1e-12 * (std::abs(b.ax) + std::abs(b.ay) + 1.0);
+      delta[i] = dmax * (1.0 + 1e-12) + 1e-12 * (std::abs(vx_[i]) + std::abs(vy_[i]) + 1.0);
     }
-    levels_.push_back(std::move(level));
+    skip_delta_.push_back(std::move(delta));
   }
 }
 
@@ -652,46 +661,45 @@ void PolylineContour::scan(std::ptrdiff_t i, std::ptrdiff_t lo, std::ptrdiff_t h
                            double px, double py, Best& best) const {
   // Outwards from i in direction Dir within the run's segments [lo, hi). Stops where the gap
   // along the run's axis alone exceeds the best distance (the run is monotone along it). After a
-  // few single segments it moves in aligned blocks, skipping each block whose chord bound
-  // dist(p, chord) - delta already exceeds the best distance, else descending into it.
+  // few single segments it tries to skip 4^l segments at once on the skip chords (bound
+  // dist(p, chord) - delta >= best distance), growing l after a skip and shrinking it after a
+  // failure, down to single segments again.
   constexpr int kFlat = 3;
-  const int top = static_cast<int>(levels_.size());
-  int tested = 0, cap = top;
+  const int top = static_cast<int>(skip_delta_.size());
+  int tested = 0, l = 0;
   while (Dir > 0 ? i < hi : i >= lo) {
     const Segment& s = segs_[static_cast<std::size_t>(i)];
     const double gap = Dir > 0 ? s.a_lo - pa : pa - s.a_hi;
     if (gap > 0.0 && gap * gap >= best.d2) return;
     if (tested >= kFlat) {
-      // Largest block starting (Dir > 0) or ending (Dir < 0) at i that is aligned and inside
-      // the run: its level is limited by the trailing zero bits of its first index.
-      const std::size_t edge = static_cast<std::size_t>(Dir > 0 ? i : i + 1);
-      int l = edge == 0 ? cap : std::min(cap, __builtin_ctzll(edge) / 2);
+      if (l == 0) l = 1;
       std::ptrdiff_t size = std::ptrdiff_t(1) << (2 * l);
       while (l > 0 && (Dir > 0 ? i + size > hi : i - size + 1 < lo)) {
         --l;
         size >>= 2;
       }
       if (l > 0) {
-        const std::ptrdiff_t first = Dir > 0 ? i : i - size + 1;
-        const Block& b = levels_[l - 1][static_cast<std::size_t>(first >> (2 * l))];
-        const double wx = px - b.ax, wy = py - b.ay;
-        const double t = clamp01((wx * b.dx + wy * b.dy) * b.inv_len2);
-        const double ex = wx - t * b.dx, ey = wy - t * b.dy;
+        const auto first = static_cast<std::size_t>(Dir > 0 ? i : i - size + 1);
+        const std::size_t last = first + static_cast<std::size_t>(size);
+        const double dx = vx_[last] - vx_[first], dy = vy_[last] - vy_[first];
+        const double l2 = dx * dx + dy * dy;
+        const double wx = px - vx_[first], wy = py - vy_[first];
+        const double t = l2 > 0.0 ? clamp01((wx * dx + wy * dy) / l2) : 0.0;
+        const double ex = wx - t * dx, ey = wy - t * dy;
+        const double delta = skip_delta_[l - 1][first];
         // Skip when sqrt(c2) - delta >= sqrt(best.d2), tested without square roots.
-        const double c2 = ex * ex + ey * ey, lim = b.delta * b.delta + best.d2;
-        if (c2 >= lim && (c2 - lim) * (c2 - lim) >= 4.0 * b.delta * b.delta * best.d2) {
+        const double c2 = ex * ex + ey * ey, lim = delta * delta + best.d2;
+        if (c2 >= lim && (c2 - lim) * (c2 - lim) >= 4.0 * delta * delta * best.d2) {
           i += Dir * size;
-          cap = top;
-        } else {
-          cap = l - 1;
+          l = std::min(l + 1, top);
+          continue;
         }
-        continue;
+        if (--l > 0) continue;
       }
     }
     test(static_cast<std::size_t>(i), px, py, best);
     ++tested;
     i += Dir;
-    cap = top;
   }
 }
 

@@ -140,13 +140,9 @@ class PolylineContour {
     double xmin, xmax, ymin, ymax;
     std::int32_t left, right;  // children, or -1 and run index in `right` for a leaf
   };
-  // Chord of an aligned block of 4^l consecutive segments, with the largest distance of the
-  // block's vertices from it: no point of the block is nearer to p than
-  // dist(p, chord) - delta, which lets the scan skip clusters of tiny segments (the reference
-  // creeping out of and into rest) without visiting them.
-  struct Block {
-    double ax, ay, dx, dy, inv_len2, delta;
-  };
+  // Skipping clusters of tiny segments (the reference creeping out of and into rest): for the
+  // chord from vertex i to vertex i + 4^l, skip_delta_[l - 1][i] bounds the distance of the
+  // segments in between from it, so none of them is nearer to p than dist(p, chord) - delta.
   struct Best {
     double d2;  // squared distance of the best segment so far [µm^2]
     std::size_t seg;
@@ -164,7 +160,7 @@ class PolylineContour {
   std::vector<std::uint32_t> run_of_;
   std::vector<Run> runs_;
   std::vector<BoxNode> tree_;
-  std::vector<std::vector<Block>> levels_;  // levels_[l - 1]: blocks of 4^l segments
+  std::vector<std::vector<double>> skip_delta_;  // [l - 1][i]: chord over 4^l segments [µm]
 };
 
 }  // namespace pdilc

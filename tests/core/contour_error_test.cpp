@@ -430,6 +430,17 @@ TEST_CASE("exact error is global: shuffled points and self-approaching polylines
       xs.push_back(x);
       ys.push_back(y);
     }
+    {  // a comb: every fourth vertex on the x axis, teeth of 1 µm in between (chords over many
+       // segments lie far from the teeth)
+      std::vector<double> x, y;
+      for (int m = 0; m < 300; ++m)
+        for (int k = 0; k < 4; ++k) {
+          x.push_back(4.0 * m + k);
+          y.push_back(k == 2 ? 1.0 : 0.0);
+        }
+      xs.push_back(x);
+      ys.push_back(y);
+    }
     {  // triangle samples with rest (duplicates) at both ends and at the apex
       const auto tri = make_triangle_shape(2000.0, 800.0, 0.0);
       Path p = reference_on(*tri, 1500, 100);
@@ -452,6 +463,40 @@ TEST_CASE("exact error is global: shuffled points and self-approaching polylines
         INFO("polyline " << c << " point " << k);
         REQUIRE(std::abs(std::abs(out[k]) - brute_polyline(xs[c], ys[c], px[k], py[k])) <= 1e-9);
       }
+    }
+  }
+}
+
+TEST_CASE("polyline: random rough polylines against the minimum over all segments", "[contour]") {
+  // Random walks with clusters of tiny steps and occasional spikes, visited by a wandering
+  // point: whatever the skip chords and runs decide, the answer is the minimum over all segments.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<double> x = {0.0}, y = {0.0};
+    for (int i = 1; i < 3000; ++i) {
+      const bool cluster = (i / 200) % 2 == 1;  // stretches of tiny steps
+      const double step = cluster ? 1e-3 * u01(rng) : 0.2 + u01(rng);
+      x.push_back(x.back() + step);
+      double dy = (u01(rng) - 0.5) * step;
+      if (u01(rng) < 0.02) dy += (u01(rng) < 0.5 ? -1.0 : 1.0) * 0.8 * step;  // spike
+      y.push_back(y.back() + dy);
+    }
+    const ContourReference cr(x, y);
+    std::vector<double> px(cr.size()), py(cr.size()), out(cr.size());
+    double wx = x[0], wy = y[0];
+    for (std::size_t k = 0; k < cr.size(); ++k) {
+      // A wandering point that follows the polyline loosely, jumping now and then.
+      const std::size_t j = u01(rng) < 0.01 ? rng() % x.size() : k;
+      wx = 0.9 * wx + 0.1 * x[j] + (u01(rng) - 0.5);
+      wy = 0.9 * wy + 0.1 * y[j] + 4.0 * (u01(rng) - 0.5);
+      px[k] = wx;
+      py[k] = wy;
+    }
+    cr.exact(px.data(), py.data(), out.data());
+    for (std::size_t k = 0; k < cr.size(); ++k) {
+      INFO("trial " << trial << " point " << k);
+      REQUIRE(std::abs(std::abs(out[k]) - brute_polyline(x, y, px[k], py[k])) <= 1e-9);
     }
   }
 }

@@ -54,6 +54,18 @@ class ArcShape final : public GraphShape {
   double cx_, cy_, r_, half_;
 };
 
+// Straight (y = 0) up to x = 10, then bending down, y = -4 (x - 10)^2: C^1, f'' jumps.
+class BendShape final : public GraphShape {
+ public:
+  GraphPoint eval(double x) const override {
+    if (x <= 10.0) return {0.0, 0.0, 0.0};
+    return {-4.0 * (x - 10.0) * (x - 10.0), -8.0 * (x - 10.0), -8.0};
+  }
+  double x_begin() const override { return 0.0; }
+  double x_end() const override { return 20.0; }
+  std::string describe() const override { return "test bend"; }
+};
+
 struct Path {
   std::vector<double> x, y;
 };
@@ -674,4 +686,22 @@ TEST_CASE("graph contour: coarse chords and cold starts still give the exact nea
       }
     }
   }
+}
+
+TEST_CASE("graph contour: a straight piece does not hide a nearer bend beyond its end",
+          "[contour]") {
+  // Above x = 9 the foot on the straight piece is 3 µm away, but the bend just past x = 10
+  // comes nearer (the projection alone would be wrong).
+  const auto bend = std::make_shared<BendShape>();
+  const GraphContour contour(bend);
+  for (double px : {8.0, 8.5, 9.0, 9.5}) {
+    for (double py : {-3.0, -2.0, 1.5}) {
+      ContourCursor cursor;
+      const double eps = contour.signed_distance(px, py, cursor);
+      INFO("p = (" << px << ", " << py << ")");
+      REQUIRE(std::abs(eps - brute_graph(*bend, px, py, 10.0)) <= 1e-9);
+    }
+  }
+  ContourCursor cursor;
+  REQUIRE(std::abs(contour.signed_distance(9.0, -3.0, cursor)) < 2.99);
 }

@@ -329,8 +329,8 @@ bool GraphContour::predicted(double px, double py, std::size_t j, ContourCursor&
   // Fast path: Newton on the analytic curve from the extrapolated nearest point, then a
   // certificate that this stationary point is the global minimum: the nearest point q has
   // |q_x - px| <= |q - p| <= d (d the distance found), and D(x) = |(x, f(x)) - p|^2 is convex on
-  // [px - d, px + d] when every chord there has conv_lo < py < conv_hi. On success the certified
-  // region is grown into the cursor's box. Returns false when the certificate fails.
+  // [px - d, px + d] when every chord there has conv_lo < py < conv_hi. Returns false when the
+  // certificate fails (the caller then searches).
   const Segment& s = segs_[j];
   if (s.kind == Kind::kStraight) {
     // The chord is the curve: project; certified if [px - d, px + d] stays on this chord.

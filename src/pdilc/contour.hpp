@@ -52,8 +52,10 @@ class GraphContour {
                         const GraphContourSettings& settings = {});
 
   // Signed exact distance eps = <q - p, n(q)> [µm] from p = (px, py) [µm] to the nearest point q
-  // of the curve (true nearest point on the analytic curve: safeguarded Newton on
-  // d/dx |(x, f(x)) - p|^2 inside brackets found on the chords). No allocation.
+  // of the curve: the true nearest point on the analytic curve, by Newton on
+  // d/dx |(x, f(x)) - p|^2 from the extrapolated previous match with a convexity certificate,
+  // else by a search over the chords with a safeguarded Newton inside the brackets found there.
+  // No allocation.
   double signed_distance(double px, double py, ContourCursor& cursor) const;
   // The same for n points of one path (a fresh cursor), into out[0..n), or summed as squares.
   void signed_distances(const double* px, const double* py, std::size_t n, double* out) const;

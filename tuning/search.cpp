@@ -132,10 +132,14 @@ class Search {
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
   bool budget_left() {
-    if (stop_ && stop_->load()) return (termination_ = TuneTermination::interrupted, false);
-    if (elapsed() >= S_.max_time_s) return (termination_ = TuneTermination::max_time, false);
-    if (evaluations_.load() >= S_.max_evals) return (termination_ = TuneTermination::max_evals, false);
-    return true;
+    TuneTermination t = TuneTermination::completed;
+    if (stop_ && stop_->load()) t = TuneTermination::interrupted;
+    else if (elapsed() >= S_.max_time_s) t = TuneTermination::max_time;
+    else if (evaluations_.load() >= S_.max_evals) t = TuneTermination::max_evals;
+    if (t == TuneTermination::completed) return true;
+    int expected = 0;
+    stop_reason_.compare_exchange_strong(expected, static_cast<int>(t));
+    return false;
   }
 
   // Runs f(0..count-1) on the worker threads, each index once.
@@ -183,7 +187,7 @@ class Search {
       bool valid = false;
     } cache;
     long used = 0;
-    const auto at = [&](const double* p) -> const Evaluation& {
+    const auto evaluate_at = [&](const double* p) -> const Evaluation& {
       std::vector<double> v(p, p + dim);
       if (!cache.valid || v != cache.x) {
         cache.x = v;
@@ -202,9 +206,9 @@ class Search {
     opt.set_initial_step(0.05);
     struct Ctx {
       Search* self;
-      decltype(at)* at;
+      decltype(evaluate_at)* at;
       nlopt::opt* opt;
-    } ctx{this, &at, &opt};
+    } ctx{this, &evaluate_at, &opt};
     opt.set_min_objective(
         [](unsigned, const double* p, double*, void* data) -> double {
           auto* c = static_cast<Ctx*>(data);
@@ -238,7 +242,7 @@ class Search {
     r.evaluations = evaluations_.load();
     r.feasible_evaluations = feasible_;
     r.seconds = elapsed();
-    r.termination = termination_;
+    r.termination = static_cast<TuneTermination>(stop_reason_.load());
     r.message = errors_.empty() ? "" : "first error inside an evaluation: " + errors_;
     long most = 0;
     for (const auto& [name, count] : violated_)
@@ -255,6 +259,7 @@ class Search {
   std::vector<Combo> combos_;
   Clock::time_point start_;
   std::atomic<long> evaluations_{0};
+  std::atomic<int> stop_reason_{0};
   std::mutex m_;
   Evaluation best_;
   bool have_best_ = false;
@@ -263,7 +268,6 @@ class Search {
   std::string errors_;
   std::string phase_ = "global";
   double last_progress_ = -1.0;
-  TuneTermination termination_ = TuneTermination::completed;
 };
 
 }  // namespace

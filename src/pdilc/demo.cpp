@@ -1,43 +1,108 @@
 #include "pdilc/demo.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <sstream>
 
+#include "export/exporters.hpp"
+#include "identification/fit_plot.hpp"
+#include "identification/identify.hpp"
 #include "pdilc/atomic_file.hpp"
-#include "pdilc/learning_run.hpp"
-#include "pdilc/paper_results.hpp"
+#include "pdilc/reproduce.hpp"
 #include "plants/stage_file.hpp"
+#include "tuning/tune.hpp"
 
 namespace pdilc {
 namespace {
 
-std::string row(const char* name, const IterationRecord& r, const paper::RmsRow& p) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "| %-9s | %8.2f | %8.2f | %8.2f | %8.2f | %8.2f | %8.2f |\n", name, r.rms_x,
-                p.x, r.rms_y, p.y, r.rms_contour, p.contour);
+std::string f(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
+}
+
+std::string poly(const std::vector<double>& c) {
+  std::ostringstream os;
+  os << "[";
+  for (std::size_t i = 0; i < c.size(); ++i) os << (i ? ", " : "") << f("%.5g", c[i]);
+  return os.str() + "]";
 }
 
 }  // namespace
 
-int run_demo(const std::string& dir, std::ostream& out) {
-  const Stage& stage = builtin_paper_stage();
+int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  make_directories(dir);
+  const Stage& paper = builtin_paper_stage();
   std::ostringstream md;
-  md << "# pdilc demo report\n\nStage: " << stage.description << " (Ts = " << stage.ts_s * 1e3
-     << " ms).\n\n## Feedback only, the paper's scenarios\n\n"
-     << "| scenario  | RMS x    | paper x  | RMS y    | paper y  | contour  | paper c  |\n"
-     << "|-----------|----------|----------|----------|----------|----------|----------|\n";
-  for (const char* name : {"triangle", "parabola"}) {
-    const Trajectory tr = make_trajectory(name, stage.ts_s);
-    const TrialRunner runner(stage, tr, Integrator::exact);
-    const LearningRun run = run_learning(runner, resolve_learning(stage, tr, LearningSettings{}));
-    md << row(name, run.final_record(),
-              std::string(name) == "triangle" ? paper::kTriangleSimFb : paper::kParabolaExpFb);
+  md << "# pdilc demo report\n\nThe main job on the paper's stage (Ling et al., ACC 2016): identify both axes from "
+        "the bundled step-response logs, reproduce the paper's evaluation on the identified models, tune the gains, "
+        "export the tuned configuration. Every number below was computed by this run.\n\n";
+
+  // 1. Identification from the bundled logs (eq. (25)'s plants, 1 kHz, 0.5 % noise).
+  md << "## 1. Identification (`pdilc identify`)\n\n| axis | num | den | fit [%] | DC gain | eq. (25) num | eq. (25) den |\n|---|---|---|---|---|---|---|\n";
+  Stage stage = paper;
+  stage.name = "identified";
+  stage.description = "plants identified from plants/logs/paper_{x,y}_step.csv, gains of Table 1";
+  for (int a = 0; a < 2; ++a) {
+    const std::string axis = Stage::axis_name(a);
+    ident::IdentifyOptions io;
+    // One step cannot resolve G_x's second zero (at ~2000 rad/s); the second-order numerator
+    // makes Table 1's loop unstable (docs/identification.md), so both axes use m = 1, n = 2.
+    io.orders = ident::ModelOrders{1, 2};
+    const auto log = ident::read_io_log(ident::bundled_log_path(axis));
+    const auto fit = ident::identify(log, io);
+    require(fit.usable(), "demo: identifying ", axis, " failed: ", fit.summary());
+    ident::plot_fit(log, fit, dir + "/identify_" + axis + ".png");
+    stage.axis(a).plant = fit.model;
+    stage.axis(a).delay_samples = 0;
+    md << "| " << axis << " | " << poly(fit.model.num) << " | " << poly(fit.model.den) << " | "
+       << f("%.2f", fit.fit_percent) << " | " << f("%.4f", fit.dc_gain) << " | " << poly(paper.axis(a).plant.num)
+       << " | " << poly(paper.axis(a).plant.den) << " |\n";
   }
-  md << "\nPaper: triangle from Table II (simulation), parabola from Table IV (experiment). RMS in µm;"
-        " contour = exact contour error.\n";
+  md << "\n![x fit](identify_x.png)\n![y fit](identify_y.png)\n\n";
   out << md.str();
-  write_file_atomic(dir + "/report.md", md.str());
+  std::ostringstream md2;
+
+  // 2. The paper's evaluation on the identified stage.
+  ReproduceSettings rs;
+  rs.iterations = opt.iterations;
+  const ReproduceResult rep = run_reproduce(stage, rs);
+  write_reproduce_report(stage, rep, dir + "/reproduce");
+  md2 << "## 2. The paper's evaluation on the identified stage (`pdilc reproduce`)\n\nTable 1's gains, "
+      << rs.iterations << " iterations, Q = none, lead 1, parallel architecture (Fig. 4). Details, figures and the "
+      << "explanation of every difference from the paper: [reproduce/report.md](reproduce/report.md).\n\n";
+  for (const auto& s : rep.scenarios) md2 << "### " << s.name << " (paper: " << s.paper_source << ")\n\n" << format_reproduce_table(s) << "\n";
+  out << md2.str();
+  std::ostringstream md3;
+
+  // 3. Tuning on the triangle.
+  TuneRequest req;
+  req.stage = stage;
+  req.trajectory = make_trajectory("triangle", stage.ts_s);
+  req.settings.controller = ControllerKind::pdilc;
+  req.settings.iterations = opt.tune_iterations;
+  req.settings.max_evals = opt.tune_max_evals;
+  req.settings.max_time_s = opt.tune_max_time_s;
+  LearningSettings probe;
+  probe.controller = ControllerKind::pdilc;
+  req.space = ParameterSpace::defaults(stage, ControllerKind::pdilc, resolve_learning(stage, req.trajectory, probe).step);
+  const TuneOutcome tuned = run_tune(req);
+  write_tune_report(req, tuned, dir + "/tune");
+  md3 << "## 3. Tuning (`pdilc tune`, PDILC on the triangle)\n\n" << format_tune_table(tuned) << "\nTuned: "
+      << tuned.search.best.candidate.describe() << "\n\n" << tuned.summary()
+      << "\n\nDetails: [tune/report.md](tune/report.md), tuned config `tune/tuned.toml`.\n\n";
+  out << md3.str();
+  std::ostringstream md4;
+
+  // 4. Export.
+  const auto files = export_all(tuned.config, dir + "/export", ExportOptions{});
+  md4 << "## 4. Export (`pdilc export`)\n\n";
+  for (const auto& fpath : files) md4 << "- `" << fpath << "`\n";
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  md4 << "\nThe whole demo took " << f("%.1f", seconds) << " s.\n";
+  out << md4.str();
+  write_file_atomic(dir + "/report.md", md.str() + md2.str() + md3.str() + md4.str());
   out << "\nwrote " << dir << "/report.md\n";
   return 0;
 }

@@ -1,12 +1,19 @@
 #pragma once
-// The demo: what `pdilc demo` runs on the built-in paper stage, step by step.
+// The demo: what `pdilc demo` runs on the paper's stage, step by step: identify the axes from
+// the bundled logs, reproduce the paper's evaluation on the identified models, tune, export.
 #include <ostream>
 #include <string>
 
 namespace pdilc {
 
-// Runs the demo, printing its tables to `out` and writing the report to `dir`. Returns the
-// process exit code.
-int run_demo(const std::string& dir, std::ostream& out);
+struct DemoOptions {
+  int iterations = 200;          // reproduce
+  int tune_iterations = 100;     // J of the tuner's objective
+  long tune_max_evals = 1200;
+  double tune_max_time_s = 60.0;
+};
+
+// Prints the tables to `out` and writes the report folder `dir`. Returns the exit code.
+int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& options = {});
 
 }  // namespace pdilc

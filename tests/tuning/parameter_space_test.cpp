@@ -1,0 +1,58 @@
+// The tuner's decision variables: parsing, bounds, scaling, and their bad inputs.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "plants/stage_file.hpp"
+#include "tuning/parameter_space.hpp"
+#include "tuning/search.hpp"
+
+using namespace pdilc;
+
+TEST_CASE("parameter space: free and fixed parameters, unit-cube round trip", "[tune]") {
+  auto s = ParameterSpace::defaults(builtin_paper_stage(), ControllerKind::tdilc, 1e-3);
+  s.apply("fb.x.kp=1:100:log", "--free");
+  s.apply("learn.y.kp=0.25", "--fix");
+  CHECK(s.get("fb.x.kp").free);
+  CHECK(s.get("fb.x.kp").scale == Scale::log);
+  CHECK_FALSE(s.get("learn.y.kp").free);
+  CHECK(s.get("learn.y.kp").value == 0.25);
+  const auto names = s.free_names();
+  REQUIRE(names.size() == s.dimension());
+  // The centre of the cube is the geometric mean on a log scale, the midpoint on a linear one.
+  const TuneCandidate c = s.decode(std::vector<double>(s.dimension(), 0.5), TuneCandidate{});
+  CHECK(c.feedback[0].kp == Approx(10.0).epsilon(1e-12));
+  CHECK(c.learning[1].kp == 0.25);
+  CHECK(c.learning[0].kp == Approx(0.0).margin(1e-15));  // [-2, 2] linear
+  std::vector<double> u(s.dimension());
+  for (std::size_t i = 0; i < u.size(); ++i) u[i] = 0.1 + 0.8 * std::fmod(0.37 * (i + 1), 1.0);
+  const auto back = s.encode(s.decode(u, TuneCandidate{}));
+  for (std::size_t i = 0; i < u.size(); ++i) CHECK(back[i] == Approx(u[i]).epsilon(1e-12));
+  // Points outside the cube (COBYLA may step out) are clamped onto its faces.
+  const TuneCandidate out = s.decode(std::vector<double>(s.dimension(), 1.7), TuneCandidate{});
+  CHECK(out.feedback[0].kp == Approx(100.0).epsilon(1e-12));
+}
+
+TEST_CASE("parameter space bad inputs name the option", "[tune][bad-input]") {
+  auto s = ParameterSpace::defaults(builtin_paper_stage(), ControllerKind::pdilc, 0.03);
+  REQUIRE_THROWS_WITH(s.apply("fb.x.kp=5:1", "--free"), Catch::Contains("--free fb.x.kp=5:1: lower bound 5 > upper bound 1"));
+  REQUIRE_THROWS_WITH(s.apply("fb.z.kp=1:2", "--free"), Catch::Contains("--free: unknown parameter \"fb.z.kp\""));
+  REQUIRE_THROWS_WITH(s.apply("fb.x.kp=-1:2:log", "--free"), Catch::Contains("a log scale needs bounds > 0"));
+  REQUIRE_THROWS_WITH(s.apply("fb.x.kp", "--free"), Catch::Contains("expected NAME=LO:HI[:log] or NAME=VALUE"));
+  REQUIRE_THROWS_WITH(s.apply("fb.x.kp=abc", "--fix"), Catch::Contains("\"abc\" is not a number"));
+}
+
+TEST_CASE("Halton points: deterministic for a seed, in the unit cube, low discrepancy", "[tune]") {
+  const auto a = halton_points(500, 6, 7), b = halton_points(500, 6, 7), c = halton_points(500, 6, 8);
+  CHECK(a == b);
+  CHECK(a != c);
+  // Each coordinate fills [0,1) evenly: every tenth of the interval holds 50 +- 3 of 500 points.
+  for (std::size_t d = 0; d < 6; ++d) {
+    int bins[10] = {0};
+    for (const auto& p : a) {
+      REQUIRE(p[d] >= 0.0);
+      REQUIRE(p[d] < 1.0);
+      ++bins[static_cast<int>(p[d] * 10)];
+    }
+    for (int k = 0; k < 10; ++k) CHECK(std::abs(bins[k] - 50) <= 3);
+  }
+}

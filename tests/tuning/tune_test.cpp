@@ -1,0 +1,123 @@
+// The tuner: constraints reject a known-unstable point and pass a known-feasible one, a fixed
+// seed reproduces a run, and the bad inputs of issue 5 are clear errors.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "plants/stage_file.hpp"
+#include "tuning/tune.hpp"
+
+using namespace pdilc;
+
+namespace {
+
+// A short triangle (about 1.6 s) keeps the tests fast; the physics is the paper's stage.
+Trajectory short_triangle(const Stage& st) {
+  TriangleSpec s = default_triangle_spec();
+  s.motion.length_um = 40.0;
+  s.motion.speed_um_s = 30.0;
+  s.height_um = 20.0;
+  s.round_um = 2.0;
+  return make_triangle(st.ts_s, s);
+}
+
+TuneSettings fast_settings() {
+  TuneSettings s;
+  s.controller = ControllerKind::tdilc;
+  s.iterations = 20;
+  s.global_points = 12;
+  s.local_starts = 1;
+  s.max_evals = 30;
+  s.max_time_s = 300;
+  s.threads = 2;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a known-unstable feedback point is rejected before any simulation", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = short_triangle(st);
+  TuneCandidate c = baseline_candidate(st);
+  c.feedback[1].kd = 40.0;  // Kd/Ts = 40000 on G_y's non-minimum-phase zero
+  // Independent evidence that this loop is unstable: the simulated loop grows without bound.
+  {
+    AxisModel y = st.y;
+    y.feedback = c.feedback[1];
+    const AxisLoop loop = AxisLoop::from_axis(y, st.ts_s, "y");
+    std::vector<double> r(2000, 1.0), out(2000), u(2000);
+    simulate_exact(loop, r.data(), nullptr, r.size(), out.data(), u.data());
+    REQUIRE(std::abs(out.back()) > 1e6);
+  }
+  const Evaluator ev({st}, tr, fast_settings());
+  const Evaluation e = ev.evaluate(c);
+  CHECK_FALSE(e.feasible());
+  CHECK_FALSE(e.constraints.stable[1]);
+  CHECK(e.constraints.g[1] > 0.0);
+  CHECK_FALSE(e.simulated);
+  CHECK(e.objective == ev.penalty());
+  CHECK(std::isfinite(e.objective));
+  CHECK_THAT(e.constraints.worst(), Catch::Contains("y feedback stable"));
+}
+
+TEST_CASE("a known-feasible point passes every constraint and converges monotonically", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = short_triangle(st);
+  // Serial TDILC with a low-pass Q and small learning gains: the reference enters through the
+  // complementary sensitivity, so a learning gain well below 1 contracts at every frequency the
+  // Q filter passes.
+  TuneCandidate c = baseline_candidate(st);
+  c.architecture = Architecture::serial;
+  c.learning[0] = {0.3, 0.0, 0.0};
+  c.learning[1] = {0.3, 0.0, 0.0};
+  c.q_cutoff_hz = 2.0;
+  TuneSettings s = fast_settings();
+  const Evaluator ev({st}, tr, s);
+  const Evaluation e = ev.evaluate(c);
+  INFO(e.constraints.worst());
+  CHECK(e.feasible());
+  CHECK(e.constraints.monotonic[0] < 1.0);
+  CHECK(e.constraints.monotonic[1] < 1.0);
+  // The learning run shows it: the error falls from iteration to iteration.
+  const LearningRun run = ev.run(c);
+  REQUIRE(run.status == RunStatus::completed);
+  for (std::size_t j = 1; j < run.history.size(); ++j) CHECK(run.history[j].rms_x <= run.history[j - 1].rms_x * (1 + 1e-9));
+  CHECK(run.final_record().rms_contour < 0.5 * run.history.front().rms_contour);
+}
+
+TEST_CASE("a fixed seed and evaluation budget reproduce the search exactly", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  TuneRequest req;
+  req.stage = st;
+  req.trajectory = short_triangle(st);
+  req.settings = fast_settings();
+  req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
+  const TuneOutcome a = run_tune(req), b = run_tune(req);
+  CHECK(a.search.evaluations == b.search.evaluations);
+  CHECK(a.search.best.objective == b.search.best.objective);
+  CHECK(a.search.best.candidate.describe() == b.search.best.candidate.describe());
+  req.settings.seed = 2;
+  const TuneOutcome c = run_tune(req);
+  CHECK(c.search.best.candidate.describe() != a.search.best.candidate.describe());
+}
+
+TEST_CASE("tune bad inputs: a budget below one evaluation, an all-infeasible scenario", "[tune][bad-input]") {
+  const Stage& st = builtin_paper_stage();
+  TuneRequest req;
+  req.stage = st;
+  req.trajectory = short_triangle(st);
+  req.settings = fast_settings();
+  req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
+  SECTION("time budget too small") {
+    req.settings.max_time_s = 1e-6;
+    REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("--max-time 1e-06 s is shorter than one evaluation"));
+  }
+  SECTION("every point infeasible") {
+    req.settings.monotonic_margin = 0.99;  // sigma <= 0.01: no learning law gets there
+    REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("none of the") && Catch::Contains("is feasible") &&
+                                           Catch::Contains("monotonic convergence"));
+  }
+  SECTION("settings") {
+    req.settings.ms_max = 0.5;
+    REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("--ms-max 0.5: expected > 1"));
+  }
+}

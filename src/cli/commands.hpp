@@ -13,5 +13,6 @@ void on_run(CLI::App* sub, Action action);
 
 void add_simulate_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+void add_analyze_command(CLI::App& app);
 
 }  // namespace pdilc::cli

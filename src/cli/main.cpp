@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   CLI::App app{"pdilc: PID + time- and position-domain iterative learning control for multi-axis stages"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "pdilc 0.1.0");
+  add_analyze_command(app);
   // SUBCOMMANDS
   try {
     app.parse(argc, argv);

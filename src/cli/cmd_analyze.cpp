@@ -1,0 +1,225 @@
+// `pdilc analyze`: the convergence analysis of the learning iteration of each axis
+// (eqs. (21)-(24); docs/convergence.md): rho, sigma, the frequency bound, p1, and what they mean.
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "pdilc/convergence.hpp"
+#include "pdilc/error.hpp"
+#include "plants/stage_file.hpp"
+
+namespace pdilc::cli {
+namespace {
+
+struct AnalyzeOptions {
+  std::string stage = "paper";
+  std::string trajectory = "triangle";
+  std::string controller = "tdilc";
+  std::string q = "none";
+  int lead = 1;
+  std::string architecture = "parallel";
+  std::optional<double> dx_um;
+  std::string master = "x";
+  std::string learn_x, learn_y;  // "KP,KI,KD"
+  std::optional<long long> samples;
+  bool json = false;
+};
+
+PidGains parse_gains_option(const std::string& text, const std::string& option) {
+  std::istringstream is(text);
+  std::string part;
+  std::vector<double> v;
+  while (std::getline(is, part, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != '\0' || !std::isfinite(x))
+      fail(option, " ", text, ": \"", part, "\" is not a number (expected KP,KI,KD)");
+    v.push_back(x);
+  }
+  require(v.size() == 3, option, " ", text, ": expected three numbers KP,KI,KD");
+  return {v[0], v[1], v[2]};
+}
+
+// A finite number, or null (never NaN or inf in a JSON document).
+nlohmann::json finite(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+int run_analyze(const AnalyzeOptions& o) {
+  LearningSettings s;
+  s.controller = parse_controller(o.controller);
+  require(s.controller != ControllerKind::fb,
+          "--controller fb: feedback only has no learning "
+          "iteration to analyse: expected tdilc or pdilc");
+  s.q = QFilterSpec::parse(o.q);
+  s.lead = o.lead;
+  s.architecture = parse_architecture(o.architecture);
+  s.dx_um = o.dx_um;
+  require(o.master == "x" || o.master == "y", "--master ", o.master, ": expected x or y");
+  s.master = o.master == "x" ? 0 : 1;
+  if (!o.learn_x.empty()) s.gains_x = parse_gains_option(o.learn_x, "--learn-x");
+  if (!o.learn_y.empty()) s.gains_y = parse_gains_option(o.learn_y, "--learn-y");
+  if (o.samples)
+    require(*o.samples > static_cast<long long>(o.lead) + 1, "--samples ", *o.samples,
+            ": expected more than --lead + 1 = ", o.lead + 1, " samples");
+
+  // The analysis is of the linear part of each axis.
+  Stage stage = load_stage(o.stage);
+  std::vector<std::string> notes;
+  for (int a = 0; a < 2; ++a) {
+    AxisModel& ax = stage.axis(a);
+    if (ax.is_linear()) continue;
+    std::ostringstream os;
+    os << Stage::axis_name(a) << ": " << (ax.u_limit ? "actuator saturation" : "")
+       << (ax.u_limit && ax.friction.active() ? " and " : "")
+       << (ax.friction.active() ? "friction" : "")
+       << " dropped: the lifted analysis is of the axis' linear part";
+    notes.push_back(os.str());
+    ax.u_limit.reset();
+    ax.friction = Friction{};
+  }
+  const Trajectory tr = make_trajectory(o.trajectory, stage.ts_s);
+  LearningSetup setup = resolve_learning(stage, tr, s);
+  Trajectory analysed = tr;
+  if (o.samples) {
+    const auto n = static_cast<std::size_t>(*o.samples);
+    if (s.controller == ControllerKind::tdilc) {
+      notes.push_back("--samples " + std::to_string(n) + ": the lifted matrices have N = " +
+                      std::to_string(n) + " samples (the trajectory has " +
+                      std::to_string(tr.size()) + "); eq. (24) is not evaluated");
+    } else {
+      // PDILC: a master at constant nominal speed V (the trajectory's cruise speed) for n samples,
+      // from rest at x = 0; the slave stays at 0. Its grid, lookup and crossings replace the
+      // trajectory's.
+      const double V = setup.nominal_speed_um_s;
+      Trajectory c;
+      c.name = "constant-speed master";
+      c.ts_s = stage.ts_s;
+      c.t.resize(n), c.x.resize(n), c.y.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        c.t[k] = static_cast<double>(k) * stage.ts_s;
+        (s.master == 0 ? c.x : c.y)[k] = V * c.t[k];
+        (s.master == 0 ? c.y : c.x)[k] = 0.0;
+      }
+      if (!s.dx_um) s.dx_um = setup.step;
+      setup = resolve_learning(stage, c, s);
+      analysed = c;
+      std::ostringstream os;
+      os.precision(6);
+      os << "--samples " << n << ": PDILC analysed on a master moving at the nominal speed " << V
+         << " µm/s for " << n << " samples (dx = " << setup.step << " µm, " << setup.grid_points
+         << " nodes); eq. (24) is not evaluated";
+      notes.push_back(os.str());
+    }
+  }
+  const std::size_t N = o.samples ? static_cast<std::size_t>(*o.samples) : tr.size();
+  const AxisLoop lx = AxisLoop::from_axis(stage.x, stage.ts_s, "x");
+  const AxisLoop ly = AxisLoop::from_axis(stage.y, stage.ts_s, "y");
+  const ConvergenceReport rep = analyze_convergence(lx, ly, setup, N);
+  if (s.controller == ControllerKind::pdilc)
+    notes.push_back(
+        std::string("PDILC: the slave's lookup and crossings use the measured master at run time; "
+                    "the analysis linearises them at the master reference (docs/convergence.md)"));
+
+  // eq. (24) where the iteration converges.
+  std::optional<ConvergedPrediction> pred[2];
+  if (!o.samples)
+    for (int a = 0; a < 2; ++a)
+      if (rep.axes[a].asymptotically_stable)
+        pred[a] = predict_converged(a == 0 ? lx : ly, setup, a, a == 0 ? tr.x : tr.y);
+
+  if (o.json) {
+    nlohmann::json j;
+    j["stage"] = stage.name;
+    j["trajectory"] = analysed.name;
+    j["controller"] = to_string(s.controller);
+    j["architecture"] = to_string(s.architecture);
+    j["q"] = s.q.to_string();
+    j["lead"] = s.lead;
+    j["setup"] = rep.setup;
+    j["samples"] = N;
+    j["grid_points"] = setup.grid_points;
+    for (int a = 0; a < 2; ++a) {
+      const AxisConvergence& r = rep.axes[a];
+      nlohmann::json ax;
+      ax["spectral_radius"] = finite(r.spectral_radius);
+      ax["method"] = to_string(r.rho_method);
+      ax["rho_reliable"] = r.rho_reliable;
+      ax["norm2"] = finite(r.norm2);
+      ax["norm2_rel_accuracy"] = finite(r.norm2_rel_accuracy);
+      ax["freq_sup"] = r.freq_valid ? finite(r.freq_sup) : nlohmann::json(nullptr);
+      ax["freq_peak_hz"] = r.freq_valid ? finite(r.freq_peak_hz) : nlohmann::json(nullptr);
+      ax["freq_exact"] = r.freq_exact;
+      ax["first_markov"] = finite(r.first_markov);
+      ax["markov_at_lead"] = finite(r.markov_at_lead);
+      ax["lead_diagonal"] = {finite(r.lead_diag_min), finite(r.lead_diag_max)};
+      ax["a"] = finite(r.a);
+      ax["b"] = finite(r.b);
+      ax["feedback_stable"] = r.feedback_stable;
+      ax["asymptotically_stable"] = r.asymptotically_stable;
+      ax["monotonic"] = r.monotonic;
+      ax["explanation"] = r.explanation;
+      if (pred[a])
+        ax["predicted"] = {{"rms_error0_um", finite(pred[a]->rms_error0)},
+                           {"rms_error_um", finite(pred[a]->rms_error)},
+                           {"solved", pred[a]->solved}};
+      else
+        ax["predicted"] = nullptr;
+      j["axes"][Stage::axis_name(a)] = ax;
+    }
+    j["notes"] = notes;
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "stage " << stage.name << ", trajectory " << analysed.name << "\n" << rep.summary();
+  for (int a = 0; a < 2; ++a)
+    if (pred[a]) std::cout << "\n" << Stage::axis_name(a) << ": " << pred[a]->summary() << "\n";
+  for (const auto& n : notes) std::cout << "\nnote: " << n << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_analyze_command(CLI::App& app) {
+  auto o = std::make_shared<AnalyzeOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "analyze",
+      "convergence analysis of the learning iteration per axis: spectral radius (eq. (23)), "
+      "induced 2-norm, frequency-domain bound, first Markov parameter, eq. (24)");
+  sub->add_option("--stage", o->stage,
+                  "stage file (TOML), or 'paper' for the built-in stage of eq. (25)")
+      ->capture_default_str();
+  sub->add_option("--trajectory", o->trajectory,
+                  "triangle | parabola | FILE.csv (header t,x,y; s, µm, µm)")
+      ->capture_default_str();
+  sub->add_option("--controller", o->controller, "tdilc | pdilc")->capture_default_str();
+  sub->add_option(
+         "--q", o->q,
+         "Q filter: none | forget:F | lowpass:ORDER:HZ (PDILC: Hz at the nominal master speed)")
+      ->capture_default_str();
+  sub->add_option("--lead", o->lead, "lead m: learn from e(k+m)")->capture_default_str();
+  sub->add_option(
+         "--architecture", o->architecture,
+         "parallel (learned signal added to the PID output) | serial (added to the reference)")
+      ->capture_default_str();
+  sub->add_option(
+      "--dx", o->dx_um,
+      "PDILC position sampling distance [µm] (default: the master's largest travel per sample)");
+  sub->add_option("--master", o->master, "PDILC master axis: x | y")->capture_default_str();
+  sub->add_option("--learn-x", o->learn_x,
+                  "x learning gains KP,KI,KD (default: the stage's [x.learning])");
+  sub->add_option("--learn-y", o->learn_y,
+                  "y learning gains KP,KI,KD (default: the stage's [y.learning])");
+  sub->add_option(
+      "--samples", o->samples,
+      "trial length N for the lifted matrices (TDILC: overrides the trajectory's length; PDILC: "
+      "a master at the trajectory's nominal speed for N samples)");
+  sub->add_flag("--json", o->json, "print JSON instead of the table");
+  on_run(sub, [o] { return run_analyze(*o); });
+}
+
+}  // namespace pdilc::cli

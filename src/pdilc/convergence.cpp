@@ -300,13 +300,17 @@ TopEigen lanczos_top(const std::function<void(const double*, double*)>& op, std:
     for (; j < k; ++j) {
       op(V.col(j).data(), w.data());
       ++out.applications;
-      // Two passes of classical Gram-Schmidt against the whole basis.
+      // Classical Gram-Schmidt against the whole basis, repeated when the first pass cancelled
+      // most of w (the DGKS criterion, ||w_new|| < ||w_old|| / sqrt(2)).
       auto Vj = V.leftCols(j + 1);
+      const double before = w.norm();
       h.head(j + 1).noalias() = Vj.transpose() * w;
       w.noalias() -= Vj * h.head(j + 1);
-      h2.head(j + 1).noalias() = Vj.transpose() * w;
-      w.noalias() -= Vj * h2.head(j + 1);
-      h.head(j + 1) += h2.head(j + 1);
+      if (w.norm() < before / std::sqrt(2.0)) {
+        h2.head(j + 1).noalias() = Vj.transpose() * w;
+        w.noalias() -= Vj * h2.head(j + 1);
+        h.head(j + 1) += h2.head(j + 1);
+      }
       Hm.col(j).head(j + 1) = h.head(j + 1);
       Hm.row(j).head(j + 1) = h.head(j + 1).transpose();
       beta = w.norm();

@@ -25,11 +25,14 @@ struct AnalysisOptions {
   bool frequency = true;        // compute the frequency-domain bound
   bool explain = true;          // the plain-words explanation, with the remedies it checks
   // Lanczos (thick restart) on G^T G: stop when the Ritz residual ||r|| <= tol * theta
-  // (theta ~ sigma^2), or after max_applications applications of G^T G.
-  double norm2_tolerance = 1e-9;
+  // (theta ~ sigma^2), or after max_applications applications of G^T G. The reported accuracy
+  // is ||r|| / (2 theta) (<= tol / 2); the actual error is typically near its square (measured:
+  // 4e-10 and 1.2e-9 at N = 100 000 with tol = 1e-6), because the Ritz value converges twice as
+  // fast as the vector.
+  double norm2_tolerance = 1e-6;
   int norm2_max_applications = 300;
-  int lanczos_basis = 24;  // Krylov basis size per cycle
-  int lanczos_keep = 6;    // Ritz vectors kept at a restart
+  int lanczos_basis = 16;  // Krylov basis size per cycle
+  int lanczos_keep = 4;    // Ritz vectors kept at a restart
   // Arnoldi (Spectra GenEigsSolver) on G and on G^T, where G is not triangular.
   double rho_tolerance = 1e-10;
   int rho_max_applications = 3000;  // per run

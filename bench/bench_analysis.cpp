@@ -14,7 +14,9 @@ namespace {
 
 const Stage& stage() { return builtin_paper_stage(); }
 
-AxisLoop loop(int axis) { return AxisLoop::from_axis(stage().axis(axis), stage().ts_s, Stage::axis_name(axis)); }
+AxisLoop loop(int axis) {
+  return AxisLoop::from_axis(stage().axis(axis), stage().ts_s, Stage::axis_name(axis));
+}
 
 LearningSetup setup(const std::string& q) {
   LearningSettings s;
@@ -35,13 +37,18 @@ void BM_Norm2(benchmark::State& state) {
   AxisConvergence r;
   for (auto _ : state) {
     r = analyze_axis(l, s, axis, N, o);
-    benchmark::DoNotOptimize(r);  // the whole struct: benchmark 1.7.1 garbles a lone double (+r constraint)
+    benchmark::DoNotOptimize(
+        r);  // the whole struct: benchmark 1.7.1 garbles a lone double (+r constraint)
   }
   state.counters["sigma"] = r.norm2;
   state.counters["rel_accuracy"] = r.norm2_rel_accuracy;
   state.counters["GtG_applications"] = r.norm2_applications;
 }
-BENCHMARK(BM_Norm2)->Args({0, 100000})->Args({1, 100000})->Args({0, 6000})->Args({1, 6000})
+BENCHMARK(BM_Norm2)
+    ->Args({0, 100000})
+    ->Args({1, 100000})
+    ->Args({0, 6000})
+    ->Args({1, 6000})
     ->Unit(benchmark::kMillisecond);
 
 // Everything the tuner asks for: rho, sigma, the frequency bound (explain: the CLI's remedies).
@@ -62,7 +69,10 @@ void BM_AnalyzeAxis(benchmark::State& state) {
   state.counters["sigma"] = r.norm2;
   state.counters["freq_sup"] = r.freq_sup;
 }
-BENCHMARK(BM_AnalyzeAxis)->Args({0, 0, 6000})->Args({1, 0, 6000})->Args({1, 1, 6000})
+BENCHMARK(BM_AnalyzeAxis)
+    ->Args({0, 0, 6000})
+    ->Args({1, 0, 6000})
+    ->Args({1, 1, 6000})
     ->Unit(benchmark::kMillisecond);
 
 // One application of G (and of G^T): two closed-loop simulations' worth of work at most.
@@ -77,8 +87,14 @@ void BM_Apply(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data());
   }
 }
-BENCHMARK(BM_Apply)->Args({0, 6000, 0})->Args({1, 6000, 0})->Args({0, 100000, 0})->Args({1, 100000, 0})
-    ->Args({0, 6000, 1})->Args({1, 6000, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Apply)
+    ->Args({0, 6000, 0})
+    ->Args({1, 6000, 0})
+    ->Args({0, 100000, 0})
+    ->Args({1, 100000, 0})
+    ->Args({0, 6000, 1})
+    ->Args({1, 6000, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -110,7 +110,8 @@ int run_analyze(const AnalyzeOptions& o) {
       analysed = c;
       std::ostringstream os;
       os.precision(6);
-      os << "--samples " << n << ": PDILC analysed on a master moving at the constant nominal speed " << V
+      os << "--samples " << n
+         << ": PDILC analysed on a master moving at the constant nominal speed " << V
          << " µm/s for " << n << " samples (dx = " << setup.step << " µm, " << setup.grid_points
          << " nodes); eq. (24) is not evaluated";
       notes.push_back(os.str());

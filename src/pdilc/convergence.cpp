@@ -280,6 +280,7 @@ struct TopEigen {
   double theta = 0.0, residual = 0.0;
   int applications = 0;
   bool converged = false;
+  Eigen::VectorXd vector;  // the Ritz vector (unit norm)
 };
 
 TopEigen lanczos_top(const std::function<void(const double*, double*)>& op, std::size_t n,
@@ -319,11 +320,12 @@ TopEigen lanczos_top(const std::function<void(const double*, double*)>& op, std:
       const double res = beta * std::abs(es.eigenvectors()(j, j));
       out.theta = theta;
       out.residual = res;
-      if (res <= tol * std::abs(theta) || beta <= 1e-300) {
-        out.converged = true;
+      const bool done = res <= tol * std::abs(theta) || beta <= 1e-300;
+      if (done || out.applications >= max_apps) {
+        out.converged = done;
+        out.vector = V.leftCols(j + 1) * es.eigenvectors().col(j);
         return out;
       }
-      if (out.applications >= max_apps) return out;
       V.col(j + 1) = w / beta;
     }
     // Thick restart: keep the `keep` largest Ritz vectors and the residual direction.
@@ -395,7 +397,7 @@ std::string axis_label(int axis) { return axis == 0 ? "x" : "y"; }
 
 std::string explain(const AxisConvergence& r, const LiftedIteration& it, const FrequencyData* fd,
                     const std::vector<double>& h, bool structural, const AxisLoop& loop,
-                    const LearningSetup& setup, double gamma) {
+                    const LearningSetup& setup, double gamma, std::size_t max_cell_samples) {
   std::ostringstream os;
   const std::string ax = axis_label(r.axis);
   const bool pd = r.position_domain;
@@ -429,10 +431,15 @@ std::string explain(const AxisConvergence& r, const LiftedIteration& it, const F
   }
   if (r.rho_method != RhoMethod::skipped) {
     if (r.asymptotically_stable)
-      os << "rho < 1: condition (23) holds, the learning converges to the limit of eq. (24). ";
+      os << "rho < 1: condition (23) holds, the learning converges to the limit of eq. (24)"
+         << (it.q().is_identity() ? ""
+                                  : ", whose error is not zero with Q != I (the filter forgets "
+                                    "part of what is learned)")
+         << ". ";
     else if (r.rho_reliable)
-      os << "rho >= 1: condition (23) fails and the learned signal diverges (slowly when rho is "
-            "close to 1: the error can fall for many trials first). ";
+      os << "rho >= 1: condition (23) fails and the learned signal diverges; the error may fall "
+            "for many trials first, and how fast it then grows is set by sigma and the frequency "
+            "bound rather than by rho (a strongly non-normal G). ";
   }
   const bool positive_gain = r.a > 0.0;
   if (structural && !pd && r.markov_at_lead < 0.0 && positive_gain && q == 1.0 &&
@@ -461,6 +468,20 @@ std::string explain(const AxisConvergence& r, const LiftedIteration& it, const F
             "can grow for many trials before it decays. ";
     else
       os << " >= 1. ";
+    const double edge = std::max(r.sigma_start_share, r.sigma_end_share);
+    if (r.freq_valid && r.norm2 > r.freq_sup * (1.0 + 1e-6) && edge > 0.5) {
+      const bool start = r.sigma_start_share >= r.sigma_end_share;
+      os << "sigma exceeds the frequency bound because of the trial's " << (start ? "start" : "end")
+         << ": " << num(100.0 * edge, 3) << "% of the worst-case direction lies in the "
+         << (start ? "first" : "last") << " 2% of the grid";
+      if (pd && max_cell_samples > 0)
+        os << " (cells the master crosses slowly, at rest or accelerating, hold up to "
+           << max_cell_samples << " samples: their table values act for a long time)";
+      else if (!it.q().is_scalar() && !start)
+        os << " (the last m samples hold the last updated value, and the low-pass then weighs it "
+              "m + 1 times)";
+      os << ". ";
+    }
   }
   if (r.freq_valid) {
     os << "The frequency bound sup |Q (1 - L H)| = " << num(r.freq_sup, 8) << " peaks at "
@@ -735,12 +756,14 @@ AxisConvergence analyze_axis(const AxisLoop& loop, const LearningSetup& setup, i
   if (small && (o.norm2 || (o.spectral_radius && !structural))) Gd = dense_iteration_matrix(it);
 
   // Induced 2-norm (not for an unstable feedback loop: its lifted matrices explode with N).
+  Eigen::VectorXd top_vector;  // top right singular vector of G
   if (o.norm2 && r.feedback_stable) {
     if (small) {
-      Eigen::BDCSVD<Eigen::MatrixXd> svd(Gd);
+      Eigen::BDCSVD<Eigen::MatrixXd> svd(Gd, Eigen::ComputeThinV);
       r.norm2 = svd.singularValues()(0);
       r.norm2_rel_accuracy = 1e-14;
       r.norm2_converged = true;
+      top_vector = svd.matrixV().col(0);
     } else {
       // Start near the top singular vector of a Toeplitz section: a half-sine window times the
       // frequency where the bound peaks, plus a little of a fixed pseudo-random vector.
@@ -761,6 +784,7 @@ AxisConvergence analyze_axis(const AxisLoop& loop, const LearningSetup& setup, i
       const TopEigen te = lanczos_top(op, d, std::move(x0), o.norm2_tolerance,
                                       o.norm2_max_applications, o.lanczos_basis, o.lanczos_keep);
       r.norm2 = std::sqrt(std::max(0.0, te.theta));
+      top_vector = te.vector;
       r.norm2_applications = te.applications;
       r.norm2_converged = te.converged;
       r.norm2_rel_accuracy = te.theta > 0.0 ? te.residual / (2.0 * te.theta) : 1.0;
@@ -768,6 +792,14 @@ AxisConvergence analyze_axis(const AxisLoop& loop, const LearningSetup& setup, i
       if (r.toeplitz && r.freq_valid && r.freq_sup >= r.norm2)
         r.norm2_rel_accuracy = std::min(r.norm2_rel_accuracy, (r.freq_sup - r.norm2) / r.norm2);
     }
+  }
+
+  if (top_vector.size() == static_cast<Eigen::Index>(d) && d >= 4) {
+    // Where the worst-case (top singular) direction lives: its energy near the trial's ends.
+    const Eigen::Index k = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(d) / 50);
+    const double total = top_vector.squaredNorm();
+    r.sigma_start_share = top_vector.head(k).squaredNorm() / total;
+    r.sigma_end_share = top_vector.tail(k).squaredNorm() / total;
   }
 
   // Spectral radius.
@@ -827,6 +859,16 @@ AxisConvergence analyze_axis(const AxisLoop& loop, const LearningSetup& setup, i
     }
   }
 
+  // An unstable feedback loop can overflow its long simulations: no inf or NaN leaves here.
+  for (double* v :
+       {&r.spectral_radius, &r.norm2, &r.norm2_rel_accuracy, &r.first_markov, &r.markov_at_lead,
+        &r.lead_diag_min, &r.lead_diag_max, &r.sigma_start_share, &r.sigma_end_share}) {
+    if (!std::isfinite(*v)) {
+      *v = 0.0;
+      if (v == &r.spectral_radius) r.rho_method = RhoMethod::skipped, r.rho_reliable = false;
+    }
+  }
+
   // Verdicts.
   const double sigma_hi = r.norm2 * (1.0 + r.norm2_rel_accuracy);
   if (o.norm2)
@@ -842,7 +884,13 @@ AxisConvergence analyze_axis(const AxisLoop& loop, const LearningSetup& setup, i
 
   if (o.explain) {
     const double gamma = loop.coeffs.cs;
-    r.explanation = explain(r, it, have_fd ? &fd : nullptr, h, structural, loop, setup, gamma);
+    std::size_t max_cell = 0;
+    if (r.position_domain) {
+      std::vector<std::size_t> count(r.grid_points, 0);
+      for (auto c : it.sample_cells()) max_cell = std::max(max_cell, ++count[c]);
+    }
+    r.explanation =
+        explain(r, it, have_fd ? &fd : nullptr, h, structural, loop, setup, gamma, max_cell);
   }
   return r;
 }

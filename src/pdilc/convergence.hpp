@@ -75,6 +75,9 @@ struct AxisConvergence {
   double norm2_rel_accuracy = 0.0;  // this relative bound (|sigma_true - norm2| / norm2)
   bool norm2_converged = false;
   int norm2_applications = 0;  // applications of G^T G
+  // Energy of the top right singular vector (the worst-case direction) in the first and last 2%
+  // of the grid: near 1 when sigma is set by the trial's ends rather than by its interior.
+  double sigma_start_share = 0.0, sigma_end_share = 0.0;
   // Frequency domain: sup_w |Q (1 - L H)|; PDILC: the LTI equivalent at the nominal speed.
   bool freq_valid = false;  // false when the feedback loop is unstable (no H(e^jw))
   bool freq_exact = false;  // TDILC, or PDILC with dx = the master's travel per sample

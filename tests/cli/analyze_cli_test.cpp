@@ -30,7 +30,8 @@ std::string slurp(const std::string& path) {
 Run run_cli(const std::string& args) {
   const std::string dir = PDILC_BINARY_DIR;
   const std::string out = dir + "/analyze_cli_test.out", err = dir + "/analyze_cli_test.err";
-  const std::string cmd = std::string(PDILC_CLI_PATH) + " analyze " + args + " > " + out + " 2> " + err;
+  const std::string cmd =
+      std::string(PDILC_CLI_PATH) + " analyze " + args + " > " + out + " 2> " + err;
   const int rc = std::system(cmd.c_str());
   Run r;
   r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -53,8 +54,8 @@ TEST_CASE("pdilc analyze --json matches the library call", "[cli][convergence]")
   s.q = QFilterSpec::parse("forget:0.9");
   const LearningSetup setup = resolve_learning(st, tr, s);
   const ConvergenceReport rep =
-      analyze_convergence(AxisLoop::from_axis(st.x, st.ts_s, "x"), AxisLoop::from_axis(st.y, st.ts_s, "y"), setup,
-                          tr.size());
+      analyze_convergence(AxisLoop::from_axis(st.x, st.ts_s, "x"),
+                          AxisLoop::from_axis(st.y, st.ts_s, "y"), setup, tr.size());
   REQUIRE(j["samples"] == tr.size());
   for (int a = 0; a < 2; ++a) {
     const auto& ax = j["axes"][Stage::axis_name(a)];
@@ -69,7 +70,8 @@ TEST_CASE("pdilc analyze --json matches the library call", "[cli][convergence]")
     REQUIRE(ax["monotonic"] == true);
     REQUIRE(ax["explanation"] == e.explanation);
     // eq. (24) is evaluated where the iteration converges.
-    REQUIRE(ax["predicted"]["rms_error_um"].get<double>() < ax["predicted"]["rms_error0_um"].get<double>());
+    REQUIRE(ax["predicted"]["rms_error_um"].get<double>() <
+            ax["predicted"]["rms_error0_um"].get<double>());
   }
 }
 
@@ -86,7 +88,8 @@ TEST_CASE("pdilc analyze prints the table and the explanations", "[cli][converge
   REQUIRE_THAT(j["notes"].dump(), Catch::Contains("constant") && Catch::Contains("nominal speed"));
 }
 
-TEST_CASE("pdilc analyze refuses bad input with one line on stderr", "[cli][convergence][bad-input]") {
+TEST_CASE("pdilc analyze refuses bad input with one line on stderr",
+          "[cli][convergence][bad-input]") {
   const auto bad = [](const std::string& args, const std::string& text) {
     const Run r = run_cli(args);
     INFO(args << " -> " << r.err);
@@ -98,7 +101,8 @@ TEST_CASE("pdilc analyze refuses bad input with one line on stderr", "[cli][conv
   bad("--controller fb", "--controller fb: feedback only has no learning iteration to analyse");
   bad("--controller mpc", "--controller mpc: expected fb, tdilc or pdilc");
   bad("--q lowpass:2:600",
-      "--q lowpass:2:600: cutoff 600 Hz is at or above the Nyquist frequency 500 Hz (sample rate 1000 Hz)");
+      "--q lowpass:2:600: cutoff 600 Hz is at or above the Nyquist frequency 500 Hz (sample rate "
+      "1000 Hz)");
   bad("--q forget:2", "--q forget:2");
   bad("--q wobble", "--q wobble: expected none, forget:F or lowpass:ORDER:HZ");
   bad("--samples 1", "--samples 1: expected more than --lead + 1 = 2 samples");

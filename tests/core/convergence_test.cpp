@@ -237,7 +237,9 @@ TEST_CASE("TDILC with the zero-phase low-pass against dense eigenvalues and SVD"
     const AxisLoop loop = paper_loop(axis);
     AnalysisOptions o = tight();
     o.rho_max_applications = 8000;
+    o.explain = true;
     const AxisConvergence r = analyze_axis(loop, s, axis, N, o);
+    REQUIRE_THAT(r.explanation, Catch::Contains("because of the trial's end"));
     const Eigen::MatrixXd G = check_against_dense(loop, s, axis, N, r);
     REQUIRE(strict_upper_max(G) > 1e-6 * max_abs(G));  // not triangular
     Eigen::EigenSolver<Eigen::MatrixXd> es(G, false);
@@ -246,6 +248,15 @@ TEST_CASE("TDILC with the zero-phase low-pass against dense eigenvalues and SVD"
     REQUIRE(r.rho_reliable);
     REQUIRE(r.spectral_radius == Approx(rho).epsilon(1e-8));
     REQUIRE(!r.toeplitz);
+    // sigma exceeds the frequency bound through the trial's end (the held last value, filtered):
+    // the dense SVD's top right singular vector agrees.
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(G, Eigen::ComputeThinV);
+    const Eigen::VectorXd v = svd.matrixV().col(0);
+    const Eigen::Index k = v.size() / 50;
+    const double end_share = v.tail(k).squaredNorm();
+    REQUIRE(end_share > 0.5);
+    REQUIRE(r.sigma_end_share == Approx(end_share).epsilon(1e-3));
+    REQUIRE(r.norm2 > r.freq_sup);
   }
 }
 
@@ -570,4 +581,13 @@ TEST_CASE("An unstable feedback loop is reported, not hidden", "[convergence]") 
   REQUIRE(std::isfinite(r.spectral_radius));
   REQUIRE(std::isfinite(r.norm2));
   REQUIRE_THAT(r.explanation, Catch::Contains("the feedback loop alone is unstable"));
+  // A violently unstable loop over a long trial overflows its simulations: still no inf or NaN.
+  a.feedback.kp = -5000.0;
+  const AxisLoop wild = AxisLoop::from_axis(a, 1e-3, "y");
+  const Trajectory tr = short_triangle();
+  const AxisConvergence w = analyze_axis(wild, pdilc_setup(tr, "none", 0.3), 1, tr.size());
+  REQUIRE(!w.feedback_stable);
+  for (double v :
+       {w.spectral_radius, w.norm2, w.freq_sup, w.first_markov, w.lead_diag_min, w.lead_diag_max})
+    REQUIRE(std::isfinite(v));
 }

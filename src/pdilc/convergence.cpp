@@ -420,8 +420,9 @@ std::string explain(const AxisConvergence& r, const LiftedIteration& it, const F
   os << ". ";
   // Asymptotic stability.
   if (r.rho_method == RhoMethod::structure) {
-    os << "G is lower-triangular, so its eigenvalues are its diagonal, q (1 - a h(m) - b h(m-1))"
-       << (pd ? " per node" : "") << ": rho = " << num(r.spectral_radius, 8);
+    os << "G is lower-triangular, so its eigenvalues are its diagonal, "
+       << (pd ? "q (1 - a d_i) with d_i the lead diagonal at node i" : "q (1 - a h(m) - b h(m-1))")
+       << ": rho = " << num(r.spectral_radius, 8);
     if (pd) os << " (node " << r.rho_node << ")";
     os << ". ";
   } else if (r.rho_method == RhoMethod::bound) {

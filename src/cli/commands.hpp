@@ -16,5 +16,6 @@ void add_demo_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
 void add_tune_command(CLI::App& app);
 void add_identify_command(CLI::App& app);
+void add_analyze_command(CLI::App& app);
 
 }  // namespace pdilc::cli

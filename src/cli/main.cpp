@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add_demo_command(app);
   add_reproduce_command(app);
   add_tune_command(app);
+  add_analyze_command(app);
   // SUBCOMMANDS
   add_identify_command(app);
   try {

@@ -153,12 +153,18 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
     }
     AnalysisOptions ao;
     ao.explain = false;
+    // rho by Arnoldi costs ~1 s at this size; where G is not triangular the inner loop uses its
+    // upper bound sigma instead (the monotonic constraint needs sigma < 1 anyway, and
+    // sigma < 1 implies rho < 1). The final point is certified with the full analysis.
+    const bool triangular = setup.q.is_scalar() && setup.lead == 1;
+    ao.spectral_radius = triangular;
     ao.norm2_tolerance = 1e-5;
     ao.norm2_max_applications = 120;
     for (int a = 0; a < 2; ++a) {
       const AxisConvergence conv = analyze_axis(loops[a], setup, a, n, ao);
-      const double rho = std::isfinite(conv.spectral_radius) ? conv.spectral_radius : 10.0;
       double mono = std::isfinite(conv.norm2) ? conv.norm2 * (1.0 + conv.norm2_rel_accuracy) : 10.0;
+      const double rho_value = triangular ? conv.spectral_radius : mono;
+      const double rho = std::isfinite(rho_value) ? rho_value : 10.0;
       if (conv.toeplitz && conv.freq_valid && std::isfinite(conv.freq_sup)) mono = std::min(mono, conv.freq_sup);
       k.rho[a] = std::max(k.rho[a], rho);
       k.norm2[a] = std::max(k.norm2[a], conv.norm2);

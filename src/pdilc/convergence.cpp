@@ -809,7 +809,8 @@ AxisConvergence analyze_axis(const AxisLoop& loop, const LearningSetup& setup, i
       const double qv = Q.scalar();
       double best = -1.0;
       for (std::size_t i = 0; i < d; ++i) {
-        const double gii = r.position_domain ? qv * (1.0 - r.a * diag[i])
+        // PDILC pins the first node (position_learning_update): column 0 of G is zero.
+        const double gii = r.position_domain ? (i == 0 ? 0.0 : qv * (1.0 - r.a * diag[i]))
                                              : qv * (1.0 - r.a * h[m] - r.b * h[m - 1]);
         if (std::abs(gii) > best) best = std::abs(gii), r.rho_node = i;
       }

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <sstream>
 
-#include "export/exporters.hpp"
 #include "identification/fit_plot.hpp"
 #include "identification/identify.hpp"
+#include "identification/log_synthesis.hpp"
 #include "pdilc/atomic_file.hpp"
 #include "pdilc/reproduce.hpp"
 #include "plants/stage_file.hpp"
@@ -95,10 +95,6 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
   out << md3.str();
   std::ostringstream md4;
 
-  // 4. Export.
-  const auto files = export_all(tuned.config, dir + "/export", ExportOptions{});
-  md4 << "## 4. Export (`pdilc export`)\n\n";
-  for (const auto& fpath : files) md4 << "- `" << fpath << "`\n";
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   md4 << "\nThe whole demo took " << f("%.1f", seconds) << " s.\n";
   out << md4.str();

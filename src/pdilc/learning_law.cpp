@@ -15,4 +15,11 @@ void learning_update(const double* l, const double* e, std::size_t n, int lead,
   if (!q.is_identity()) q.apply(out, n, out);
 }
 
+void position_learning_update(const double* l, const double* e, std::size_t n, int lead,
+                              const LearningCoefficients& c, const QFilter& q, double* out) {
+  learning_update(l, e, n, lead, c, q, out);
+  out[0] = 0.0;
+  out[n - 1] = 0.0;
+}
+
 }  // namespace pdilc

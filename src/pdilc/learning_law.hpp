@@ -26,4 +26,13 @@ struct LearningCoefficients {
 void learning_update(const double* l, const double* e, std::size_t n, int lead,
                      const LearningCoefficients& c, const QFilter& q, double* out);
 
+// PDILC's update of a position-indexed table: learning_update, then the first and the last
+// node pinned to zero. Under the zero-order-hold lookup their cells hold the rests at both ends
+// of the move: the first node's value would be applied from t = 0, before the master moves (a
+// derivative kick and a move at rest), the last node's for the whole final rest (in the serial
+// architecture a standing position offset), and the position-domain errors, taken where the
+// master passes the nodes, never see those rests (docs/learning.md).
+void position_learning_update(const double* l, const double* e, std::size_t n, int lead,
+                              const LearningCoefficients& c, const QFilter& q, double* out);
+
 }  // namespace pdilc

@@ -168,7 +168,10 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
         for (std::size_t i = 0; i < M; ++i) ws.err_grid[i] = s.slave_ref_nodes[i] - ws.err_grid[i];
         e = ws.err_grid.data();
       }
-      learning_update(ws.table[a].data(), e, M, s.lead, s.coeffs[a], s.q, ws.previous[a].data());
+      if (pdilc)
+        position_learning_update(ws.table[a].data(), e, M, s.lead, s.coeffs[a], s.q, ws.previous[a].data());
+      else
+        learning_update(ws.table[a].data(), e, M, s.lead, s.coeffs[a], s.q, ws.previous[a].data());
       ws.table[a].swap(ws.previous[a]);  // previous now holds the table applied in trial j
     }
   }

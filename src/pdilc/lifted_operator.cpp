@@ -117,6 +117,7 @@ void LiftedIteration::extend_and_filter(const double* v, double* w) const {
   std::copy(v, v + d, w);
   std::fill(w + d, w + M_, v[d - 1]);  // E: the last m samples hold the last updated value
   if (!q_.is_identity()) q_.apply(w, M_, w);
+  if (pdilc_) w[0] = w[M_ - 1] = 0.0;  // position_learning_update pins the end nodes
 }
 
 void LiftedIteration::to_time(const double* w, double* l) const {
@@ -195,6 +196,7 @@ void LiftedIteration::apply_transpose(const double* u, double* out) {
     closed_loop_transpose(eg_.data(), w_.data());
   }
   for (std::size_t i = 0; i < M_; ++i) w_[i] = (i < d ? u[i] : 0.0) - w_[i];
+  if (pdilc_) w_[0] = w_[M_ - 1] = 0.0;  // the pinned end nodes (P0^T = P0)
   if (!q_.is_identity()) q_.apply_transpose(w_.data(), M_, w_.data());
   std::copy(w_.begin(), w_.begin() + (d - 1), out);
   double tail = 0.0;  // E^T folds the held samples into the last element

@@ -80,7 +80,7 @@ TEST_CASE("pdilc analyze prints the table and the explanations", "[cli][converge
   REQUIRE(r.status == 0);
   REQUIRE_THAT(r.out, Catch::Contains("axis p1"));
   REQUIRE_THAT(r.out, Catch::Contains("cannot hold with Q = I and positive learning gains"));
-  const Run p = run_cli("--controller pdilc --dx 0.2 --samples 3000 --json");
+  const Run p = run_cli("--controller pdilc --samples 3000 --json");
   REQUIRE(p.status == 0);
   const auto j = nlohmann::json::parse(p.out);
   REQUIRE(j["samples"] == 3000);

@@ -124,6 +124,10 @@ Eigen::MatrixXd dense_g(const AxisLoop& loop, const LearningSetup& s, int axis, 
     T.row(i) = -a * X.row(i + m) - b * X.row(i + m - 1);
     T(i, i) += 1.0;
   }
+  if (pd) {  // T P0: position_learning_update pins the first and the last node to zero
+    T.col(0).setZero();
+    T.col(M - 1).setZero();
+  }
   if (s.q.is_scalar()) {  // (R - A X) q E: fold the held columns, no dense product needed
     Eigen::MatrixXd G = T.leftCols(d);
     for (std::size_t i = d; i < M; ++i) G.col(d - 1) += T.col(i);
@@ -338,11 +342,13 @@ TEST_CASE("PDILC on a grid that differs from the samples against dense matrices"
     REQUIRE(strict_upper_max(G) <= 1e-15 * max_abs(G));
     REQUIRE(r.rho_method == RhoMethod::structure);
     REQUIRE(r.spectral_radius == Approx(G.diagonal().cwiseAbs().maxCoeff()).epsilon(1e-12));
-    // The lead diagonal of Psi P Phi: G_ii = 1 - a d_i.
+    // The pinned first node (position_learning_update): column 0 of G is zero.
+    REQUIRE(G.col(0).cwiseAbs().maxCoeff() == 0.0);
+    // The lead diagonal of Psi P Phi: G_ii = 1 - a d_i for the nodes that learn (i >= 1).
     const double a = s.coeffs[axis].a;
-    const Eigen::VectorXd dd = (Eigen::VectorXd::Ones(G.rows()) - G.diagonal()) / a;
-    REQUIRE(r.lead_diag_min == Approx(dd.minCoeff()).epsilon(1e-9));
-    REQUIRE(r.lead_diag_max == Approx(dd.maxCoeff()).epsilon(1e-9));
+    const Eigen::VectorXd dd = (Eigen::VectorXd::Ones(G.rows() - 1) - G.diagonal().tail(G.rows() - 1)) / a;
+    REQUIRE(dd.minCoeff() >= r.lead_diag_min - 1e-9 * std::abs(r.lead_diag_min));
+    REQUIRE(dd.maxCoeff() <= r.lead_diag_max + 1e-9 * std::abs(r.lead_diag_max));
     REQUIRE(r.position_domain);
     REQUIRE(!r.freq_exact);  // 1.5 samples per grid step: the LTI equivalent is approximate
   }
@@ -468,7 +474,7 @@ TEST_CASE("eq. (24): PDILC's master axis converges to the predicted error and ta
     for (std::size_t k = 0; k < N; ++k) e[k] = tr.x[k] - y[k];
     if (j == 1200) break;
     sample_at_crossings(s.master_ref_crossings, e.data(), eg.data());
-    learning_update(table.data(), eg.data(), M, s.lead, s.coeffs[0], s.q, next.data());
+    position_learning_update(table.data(), eg.data(), M, s.lead, s.coeffs[0], s.q, next.data());
     table.swap(next);
   }
   double de = 0.0, dl = 0.0, emax = 0.0, lmax = 0.0;

@@ -167,16 +167,33 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
                             to_string(c.learning.controller) + " config");
   c.feedforward[0] = ff.numbers("x");
   c.feedforward[1] = ff.numbers("y");
+  // The declared table length must match both tables: a truncated or padded table is a
+  // tampered (or hand-edited) config, and an exported table of the wrong length would shift the
+  // feedforward against the trajectory.
+  const auto require_length = [&](const char* key, long declared) {
+    for (int a = 0; a < 2; ++a)
+      if (static_cast<long>(c.feedforward[a].size()) != declared)
+        ff.fail_at(key, std::string(key) + " = " + std::to_string(declared) + " but feedforward." +
+                            Stage::axis_name(a) + " has " + std::to_string(c.feedforward[a].size()) +
+                            " entries: expected the same length");
+  };
   if (pd) {
     c.grid.x0 = ff.number("x0_um");
     c.grid.dx = ff.number("dx_um");
+    if (!(c.grid.dx > 0.0)) ff.fail_at("dx_um", "expected a position sampling distance > 0 [µm]");
     const long nodes = ff.integer_or("nodes", -1);
     if (nodes < 2) ff.fail_at("nodes", "expected an integer >= 2");
+    require_length("nodes", nodes);
     c.grid.nodes = static_cast<std::size_t>(nodes);
+    if (c.learning.dx_um && std::abs(*c.learning.dx_um - c.grid.dx) > 1e-12 * c.grid.dx)
+      ff.fail_at("dx_um", "the table's grid step differs from learning.dx_um = " + num(*c.learning.dx_um));
   } else {
     const double ts = ff.number("ts_s");
     if (std::abs(ts - c.stage.ts_s) > 1e-12 * c.stage.ts_s)
       ff.fail_at("ts_s", "the table's sample time differs from the stage's ts_s");
+    const long samples = ff.integer_or("samples", -1);
+    if (samples < 2) ff.fail_at("samples", "expected an integer >= 2 (the trajectory's sample count)");
+    require_length("samples", samples);
   }
   try {
     c.validate();

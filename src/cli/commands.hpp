@@ -17,5 +17,6 @@ void add_reproduce_command(CLI::App& app);
 void add_tune_command(CLI::App& app);
 void add_identify_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace pdilc::cli

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add_tune_command(app);
   add_analyze_command(app);
   // SUBCOMMANDS
+  add_export_command(app);
   add_identify_command(app);
   try {
     app.parse(argc, argv);

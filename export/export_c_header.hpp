@@ -1,0 +1,20 @@
+#pragma once
+// A plain C99 header of an exported controller (compiles with gcc -std=c99 -Wall -Wextra
+// -Werror and with g++): include guard, units in comments, the gains as macros, the learned
+// tables as static const double arrays, and per axis one lookup function:
+//   PDILC (position-indexed): double NAME_ff_x_at(double p), p = master position [unit], the
+//     table value of the cell that holds p, with exactly the simulator's rule
+//     (PositionGrid::cell): floor((p*UM_PER_UNIT - X0_UM)/DX_UM + 1e-9) clamped to the grid;
+//   TDILC (time-indexed): double NAME_ff_x_at_sample(long k), table[clamp(k, 0, N-1)].
+// No allocation and no state: safe to call from a real-time thread.
+#include <string>
+
+#include "export/exported_controller.hpp"
+
+namespace pdilc {
+
+// `name` must be a C identifier: it prefixes every symbol (functions and arrays in lower case as
+// given, macros in upper case).
+std::string c_header(const ExportedController& c, const std::string& name);
+
+}  // namespace pdilc

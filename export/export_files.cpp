@@ -1,0 +1,197 @@
+#include "export/export_files.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <sstream>
+#include <system_error>
+
+#include "export/export_c_header.hpp"
+#include "export/export_csv.hpp"
+#include "export/export_json.hpp"
+#include "export/export_linuxcnc.hpp"
+#include "pdilc/atomic_file.hpp"
+#include "pdilc/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pdilc {
+namespace {
+
+constexpr std::size_t kMaxNameLength = 32;
+
+bool is_c_identifier(const std::string& s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  return std::all_of(s.begin(), s.end(), [](char ch) {
+    const auto b = static_cast<unsigned char>(ch);
+    return b < 0x80 && (std::isalnum(b) || ch == '_');
+  });
+}
+
+bool has(const std::vector<ExportFormat>& v, ExportFormat f) {
+  return std::find(v.begin(), v.end(), f) != v.end();
+}
+
+}  // namespace
+
+std::vector<ExportFormat> parse_export_formats(const std::string& text) {
+  std::vector<ExportFormat> out;
+  const auto add = [&](ExportFormat f) {
+    if (!has(out, f)) out.push_back(f);
+  };
+  std::istringstream is(text);
+  std::string item;
+  bool any = false;
+  while (std::getline(is, item, ',')) {
+    any = true;
+    if (item == "json")
+      add(ExportFormat::json);
+    else if (item == "linuxcnc")
+      add(ExportFormat::linuxcnc);
+    else if (item == "c")
+      add(ExportFormat::c);
+    else if (item == "csv")
+      add(ExportFormat::csv);
+    else if (item == "all")
+      for (auto f :
+           {ExportFormat::json, ExportFormat::linuxcnc, ExportFormat::c, ExportFormat::csv})
+        add(f);
+    else
+      fail("--format \"", item,
+           "\": expected json, linuxcnc, c, csv or all (or a comma-separated list)");
+  }
+  require(any && !text.empty() && text.back() != ',', "--format \"", text,
+          "\": expected json, linuxcnc, c, csv or all (or a comma-separated list)");
+  return out;
+}
+
+const char* to_string(ExportFormat f) {
+  switch (f) {
+    case ExportFormat::json:
+      return "json";
+    case ExportFormat::linuxcnc:
+      return "linuxcnc";
+    case ExportFormat::c:
+      return "c";
+    case ExportFormat::csv:
+      return "csv";
+  }
+  return "?";
+}
+
+void ExportOptions::validate() const {
+  require(!out_dir.empty(), "--out: expected an output directory");
+  require(!formats.empty(), "--format: expected at least one of json, linuxcnc, c, csv");
+  require(
+      is_c_identifier(name), "--name \"", name,
+      "\": expected a C identifier (letters, digits, _; not starting with a digit): it prefixes "
+      "the file names and the C and HAL symbols");
+  require(name.size() <= kMaxNameLength, "--name \"", name, "\" has ", name.size(),
+          " characters: expected at most ", kMaxNameLength, " (HAL names are limited to 47)");
+}
+
+std::string default_export_name(const std::string& config_path) {
+  std::string stem = fs::path(config_path).stem().string();
+  std::string out;
+  for (char ch : stem) {
+    const auto b = static_cast<unsigned char>(ch);
+    out += (b < 0x80 && std::isalnum(b)) ? ch : '_';
+  }
+  if (out.empty() || std::all_of(out.begin(), out.end(), [](char ch) { return ch == '_'; }))
+    return "pdilc";
+  if (std::isdigit(static_cast<unsigned char>(out[0]))) out = "pdilc_" + out;
+  if (out.size() > kMaxNameLength) out.resize(kMaxNameLength);
+  return out;
+}
+
+std::vector<ExportedFile> render_export(const TunedConfig& config, const std::string& source,
+                                        const ExportOptions& o) {
+  o.validate();
+  const ExportedController c = make_exported_controller(config, o.units, source);
+  const std::string& n = o.name;
+  const std::string u = c.position_unit();
+  std::vector<ExportedFile> files;
+  if (has(o.formats, ExportFormat::json))
+    files.push_back({n + ".json",
+                     "neutral JSON document (" + std::string(kExportSchema) + " v" +
+                         std::to_string(kExportSchemaVersion) + ")",
+                     export_json_text(c)});
+  if (has(o.formats, ExportFormat::linuxcnc)) {
+    files.push_back(
+        {n + ".ini", "LinuxCNC INI fragment ([EMCMOT], [JOINT_0], [JOINT_1])", linuxcnc_ini(c, n)});
+    files.push_back({n + ".hal", "LinuxCNC HAL file (pid.0 = x, pid.1 = y)", linuxcnc_hal(c, n)});
+    if (!c.position_indexed()) {
+      files.push_back({n + "_ff.hal", "LinuxCNC HAL snippet: streamer playback of the feedforward",
+                       linuxcnc_ff_hal(c, n)});
+      files.push_back(
+          {n + "_ff.stream", "halstreamer data: the feedforward table", linuxcnc_ff_stream(c, n)});
+    }
+  }
+  if (has(o.formats, ExportFormat::c))
+    files.push_back({n + ".h", "C99 header: gains, tables, lookup functions", c_header(c, n)});
+  if (has(o.formats, ExportFormat::csv)) {
+    files.push_back({n + "_ff.csv", "CSV: feedforward tables", feedforward_csv(c)});
+    files.push_back({n + "_gains.csv", "CSV: gains", gains_csv(c)});
+  }
+  return files;
+}
+
+std::vector<std::string> write_export(const std::vector<ExportedFile>& files,
+                                      const std::string& out_dir) {
+  make_directories(out_dir);
+  std::error_code ec;
+  require(fs::is_directory(out_dir, ec), out_dir, ": not a directory");
+  // Stage everything first: a failure leaves the output directory as it was.
+  const fs::path staging = fs::path(out_dir) / (".pdilc-export." + std::to_string(::getpid()));
+  const auto remove_staging = [&] {
+    std::error_code ignore;
+    fs::remove_all(staging, ignore);
+  };
+  std::vector<std::string> paths;
+  try {
+    remove_staging();
+    fs::create_directory(staging, ec);
+    require(!ec, out_dir, ": cannot write into the output directory: ", ec.message());
+    for (const auto& f : files) {
+      const fs::path target = fs::path(out_dir) / f.file_name;
+      require(!fs::is_directory(target, ec), target.string(),
+              ": is a directory: expected a file name");
+      write_file_atomic((staging / f.file_name).string(), f.content);
+    }
+    for (const auto& f : files) {
+      const fs::path target = fs::path(out_dir) / f.file_name;
+      fs::rename(staging / f.file_name, target, ec);
+      require(!ec, target.string(), ": cannot move the exported file into place: ", ec.message());
+      paths.push_back(target.string());
+    }
+  } catch (...) {
+    remove_staging();
+    throw;
+  }
+  remove_staging();
+  return paths;
+}
+
+std::string ExportReport::summary() const {
+  std::ostringstream os;
+  os << "exported " << config_path << ":\n";
+  for (std::size_t i = 0; i < paths.size(); ++i)
+    os << "  " << paths[i] << "  (" << descriptions[i] << ")\n";
+  return os.str();
+}
+
+ExportReport export_tuned_config(const std::string& config_path, ExportOptions o) {
+  if (o.name.empty()) o.name = default_export_name(config_path);
+  o.validate();  // option errors before reading the config
+  const TunedConfig config = load_tuned_config(config_path);
+  const auto files = render_export(config, fs::path(config_path).filename().string(), o);
+  ExportReport r;
+  r.config_path = config_path;
+  r.paths = write_export(files, o.out_dir);
+  for (const auto& f : files) r.descriptions.push_back(f.description);
+  return r;
+}
+
+}  // namespace pdilc

@@ -1,0 +1,29 @@
+#pragma once
+// Numbers as text for exported files: the shortest decimal that reads back as the same double
+// (std::to_chars), so every exported value round-trips bit for bit and stays readable
+// (3000, not 3000.0000000000005). Refuses NaN and inf: no exported file ever holds one.
+#include <charconv>
+#include <cmath>
+#include <string>
+
+#include "pdilc/error.hpp"
+
+namespace pdilc {
+
+inline std::string exact_number(double v, const std::string& what) {
+  require(std::isfinite(v), what, " = ", v, ": not finite; refusing to export it");
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// A C floating literal (and a decimal a LinuxCNC INI/HAL parser, strtod, reads exactly): as
+// exact_number, with ".0" added when the shortest form looks like an integer, so that a macro
+// never turns a division into an integer one.
+inline std::string exact_c_double(double v, const std::string& what) {
+  std::string s = exact_number(v, what);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace pdilc

@@ -1,0 +1,195 @@
+// Bad input to `pdilc export`, each with its message: a file that is not a tuned config, a
+// missing file, tampered configs (a table of the wrong length, NaN), bad options, an output
+// directory that cannot be written; and a failed export leaves no file behind (no half-written
+// one, no temporary, and an older export's files untouched).
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "export/export_files.hpp"
+#include "pdilc/atomic_file.hpp"
+#include "tests/cli_runner.hpp"
+#include "tests/export/export_test_support.hpp"
+
+using namespace pdilc;
+using Catch::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::set<std::string> files_in(const std::string& dir) {
+  std::set<std::string> out;
+  if (!fs::exists(dir)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out.insert(fs::relative(e.path(), dir).string());
+  return out;
+}
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+// The config's TOML with `from` (first occurrence after `after`) replaced by `to`.
+std::string tampered(const TunedConfig& c, const std::string& after, const std::string& from,
+                     const std::string& to) {
+  std::string t = tuned_config_to_toml(c);
+  const auto a = t.find(after);
+  REQUIRE(a != std::string::npos);
+  const auto p = t.find(from, a);
+  REQUIRE(p != std::string::npos);
+  t.replace(p, from.size(), to);
+  return t;
+}
+
+// ":LINE:" of the first line of `text` that starts with `key`.
+std::string line_of(const std::string& text, const std::string& key) {
+  const auto p = text.find("\n" + key);
+  REQUIRE(p != std::string::npos);
+  return ":" + std::to_string(std::count(text.begin(), text.begin() + p + 1, '\n') + 1) + ":";
+}
+
+ExportOptions options(const std::string& dir) {
+  ExportOptions o;
+  o.out_dir = dir;
+  o.name = "t";
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("export refuses a file that is not a tuned config", "[export][bad]") {
+  const std::string stage = std::string(PDILC_SOURCE_DIR) + "/plants/paper_stage.toml";
+  const std::string dir = test::export_scratch("bad_kind");
+  REQUIRE_THROWS_WITH(
+      export_tuned_config(stage, options(dir)),
+      Contains(
+          "paper_stage.toml: not a pdilc tuned config (expected kind = \"pdilc-tuned-config\""));
+  const auto r = test::run_cli("export " + q(stage) + " --out " + q(dir + "/out"));
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("pdilc: ") && Contains("paper_stage.toml: not a pdilc tuned config"));
+  CHECK(files_in(dir).empty());  // not even the output directory
+}
+
+TEST_CASE("export refuses a missing config file", "[export][bad]") {
+  const std::string dir = test::export_scratch("bad_missing");
+  const auto r = test::run_cli("export " + q(dir + "/nowhere.toml") + " --out " + q(dir + "/out"));
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("nowhere.toml: cannot open file"));
+  CHECK(files_in(dir).empty());
+}
+
+TEST_CASE("export refuses tampered configs, naming file, line and field", "[export][bad]") {
+  const std::string dir = test::export_scratch("bad_tampered");
+  const TunedConfig& td = test::learned_config(ControllerKind::tdilc, Architecture::parallel);
+  const TunedConfig& pd = test::learned_config(ControllerKind::pdilc, Architecture::parallel);
+  struct Case {
+    std::string label, text, message;
+  };
+  const std::string td_text = tuned_config_to_toml(td), pd_text = tuned_config_to_toml(pd);
+  const std::vector<Case> cases = {
+      {"TDILC table one sample short", tampered(td, "\nx = [", "0.0, ", ""),
+       line_of(td_text, "samples = ") +
+           " feedforward.samples: samples = 6107 but feedforward.x has 6106 entries"},
+      {"PDILC table one node long", tampered(pd, "\ny = [", "[", "[0.5, "),
+       "feedforward.nodes: nodes = 5707 but feedforward.y has 5708 entries"},
+      {"NaN in a table", tampered(pd, "\ny = [", "[", "[nan, "),
+       line_of(pd_text, "y = [") + " feedforward.y[0]: expected a finite number"},
+      {"inf in a gain", tampered(td, "[stage.x.feedback]", "kp = 3.0", "kp = inf"),
+       "expected a finite number"},
+      {"wrong sample time of a table",
+       tampered(td, "[feedforward]", "ts_s = 0.001", "ts_s = 0.002"),
+       "feedforward.ts_s: the table's sample time differs from the stage's ts_s"},
+      {"unknown version", tampered(td, "version = ", "1", "7"),
+       line_of(td_text, "version = ") + " version: expected 1, got 7"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.label);
+    const std::string path = dir + "/tampered.toml";
+    test::write_text(path, c.text);
+    const auto r = test::run_cli("export " + q(path) + " --out " + q(dir + "/out"));
+    CHECK(r.status == 1);
+    CHECK_THAT(r.err, Contains("pdilc: ") && Contains("tampered.toml"));
+    if (!c.message.empty()) CHECK_THAT(r.err, Contains(c.message));
+    CHECK(!fs::exists(dir + "/out"));
+  }
+  // The grid step in [feedforward] must agree with [learning] dx_um.
+  std::string t = tuned_config_to_toml(pd);
+  const auto p = t.find("dx_um = ", t.find("[feedforward]"));
+  REQUIRE(p != std::string::npos);
+  t.insert(p + 8, "2");  // 2.x µm instead of the learned grid's 0.03 µm
+  test::write_text(dir + "/dx.toml", t);
+  REQUIRE_THROWS_WITH(
+      load_tuned_config(dir + "/dx.toml"),
+      Contains("dx.toml:") &&
+          Contains("feedforward.dx_um: the table's grid step differs from learning.dx_um"));
+}
+
+TEST_CASE("export refuses an in-memory config with NaN before writing anything", "[export][bad]") {
+  const std::string dir = test::export_scratch("bad_nan_memory");
+  TunedConfig c = test::learned_config(ControllerKind::tdilc, Architecture::serial);
+  c.feedforward[1][17] = std::nan("");
+  REQUIRE_THROWS_WITH(render_export(c, "mem.toml", options(dir)),
+                      Contains("feedforward.y[17] is not finite"));
+  c = test::learned_config(ControllerKind::tdilc, Architecture::serial);
+  c.feedforward[0].pop_back();
+  REQUIRE_THROWS_WITH(render_export(c, "mem.toml", options(dir)),
+                      Contains("feedforward.x has 6106 entries and feedforward.y 6107"));
+  CHECK(files_in(dir).empty());
+}
+
+TEST_CASE("export refuses bad options, naming the option", "[export][bad]") {
+  const std::string dir = test::export_scratch("bad_options");
+  const std::string cfg = dir + "/tuned.toml";
+  write_tuned_config(cfg, test::learned_config(ControllerKind::tdilc, Architecture::parallel));
+  struct Case {
+    std::string args, message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"--format xml", "--format \"xml\": expected json, linuxcnc, c, csv or all"},
+           {"--format json,", "--format \"json,\": expected json, linuxcnc, c, csv or all"},
+           {"--machine-units cm", "--machine-units cm: expected mm, um or inch"},
+           {"--name 9lives", "--name \"9lives\": expected a C identifier"},
+           {"--name my-stage", "--name \"my-stage\": expected a C identifier"},
+           {"--name " + std::string(40, 'a'), "characters: expected at most 32"},
+       }) {
+    INFO(c.args);
+    const auto r = test::run_cli("export " + q(cfg) + " --out " + q(dir + "/out") + " " + c.args);
+    CHECK(r.status == 1);
+    CHECK_THAT(r.err, Contains(c.message));
+    CHECK(!fs::exists(dir + "/out"));
+  }
+  CHECK_THROWS_WITH(parse_export_formats("json,pdf"), Contains("--format \"pdf\""));
+  CHECK(parse_export_formats("c,json,c").size() == 2);
+  CHECK(parse_export_formats("all").size() == 4);
+  // Without --out, CLI11 itself refuses (exit status 106 is its RequiredError).
+  const auto r = test::run_cli("export " + q(cfg));
+  CHECK(r.status != 0);
+  CHECK_THAT(r.err, Contains("--out is required"));
+}
+
+TEST_CASE("export to a directory that cannot be written leaves no file behind", "[export][bad]") {
+  const std::string dir = test::export_scratch("bad_out");
+  const std::string cfg = dir + "/tuned.toml";
+  write_tuned_config(cfg, test::learned_config(ControllerKind::pdilc, Architecture::parallel));
+  SECTION("the output directory lies under a regular file") {
+    // (A permission test would not do: the tests may run as root.)
+    test::write_text(dir + "/plain_file", "not a directory\n");
+    const auto r = test::run_cli("export " + q(cfg) + " --out " + q(dir + "/plain_file/out"));
+    CHECK(r.status == 1);
+    CHECK_THAT(r.err, Contains("plain_file/out: cannot create directory"));
+    CHECK(files_in(dir) == std::set<std::string>{"tuned.toml", "plain_file"});
+  }
+  SECTION("a failure after some files were rendered and staged writes none of them") {
+    // The C header's target is taken by a directory: the JSON, INI and HAL files are staged
+    // before the header fails, and must not appear; an older export's file stays as it was.
+    const std::string out = dir + "/out";
+    fs::create_directories(out + "/t.h");
+    test::write_text(out + "/t.json", "old export\n");
+    const auto r = test::run_cli("export " + q(cfg) + " --out " + q(out) + " --name t");
+    CHECK(r.status == 1);
+    CHECK_THAT(r.err, Contains("t.h: is a directory: expected a file name"));
+    CHECK(files_in(out) ==
+          std::set<std::string>{"t.h", "t.json"});  // no staging directory, no .tmp
+    CHECK(read_file(out + "/t.json") == "old export\n");
+  }
+}

@@ -46,12 +46,14 @@ std::string linuxcnc_ini(const ExportedController& c, const std::string& name) {
   head.push_back("");
   head.push_back("Merge these entries into your machine's INI file; " + name +
                  ".hal reads them as");
-  head.push_back(
-      "[JOINT_0]P etc. Joint 0 = axis x, joint 1 = axis y. Machine units: [TRAJ]LINEAR_UNITS = " +
-      std::string(c.units == MachineUnits::inch ? "inch" : "mm") +
-      (c.units == MachineUnits::um ? " cannot be um: these numbers assume a machine unit of 1 um"
-                                   : ""));
-  head.push_back("(and [JOINT_n]UNITS of the joints).");
+  head.push_back("[JOINT_0]P etc. Joint 0 = axis x, joint 1 = axis y.");
+  if (c.units == MachineUnits::um)
+    head.push_back(
+        "Machine unit: 1 um. LinuxCNC's [TRAJ]LINEAR_UNITS has no um: export with "
+        "--machine-units mm for LinuxCNC.");
+  else
+    head.push_back(std::string("Machine units: [TRAJ]LINEAR_UNITS = ") + to_string(c.units) +
+                   " (and [JOINT_n]UNITS of the joints).");
   for (const auto& s : loop_form_lines()) head.push_back(replace_name(s, name));
   std::ostringstream os;
   os << comment_block(head, "# ") << "\n";

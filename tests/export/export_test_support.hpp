@@ -66,11 +66,12 @@ inline const TunedConfig& learned_config(ControllerKind kind, Architecture arch)
 }
 
 // A scratch directory under the build tree, unique to this process (ctest -j runs test cases
-// side by side), emptied first.
+// side by side), emptied first. Each name belongs to one test case, so the directories of
+// earlier runs of that name are removed as well.
 inline std::string export_scratch(const std::string& name) {
-  const std::string dir = std::string(PDILC_BINARY_DIR) + "/test_scratch/export_" + name + "_" +
-                          std::to_string(::getpid());
-  const int rc = std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  const std::string base = std::string(PDILC_BINARY_DIR) + "/test_scratch/export_" + name;
+  const std::string dir = base + "_" + std::to_string(::getpid());
+  const int rc = std::system(("rm -rf '" + base + "'_[0-9]* && mkdir -p '" + dir + "'").c_str());
   (void)rc;
   return dir;
 }

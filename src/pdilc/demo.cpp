@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "export/export_files.hpp"
 #include "identification/fit_plot.hpp"
 #include "identification/identify.hpp"
 #include "identification/log_synthesis.hpp"
@@ -95,6 +96,13 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
   out << md3.str();
   std::ostringstream md4;
 
+  // 4. Export of the tuned config to the controllers' formats.
+  ExportOptions eo;
+  eo.out_dir = dir + "/export";
+  eo.name = "pdilc_tuned";
+  const ExportReport ex = export_tuned_config(dir + "/tune/tuned.toml", eo);
+  md4 << "## 4. Export (`pdilc export tune/tuned.toml --out export`)\n\n";
+  for (std::size_t i = 0; i < ex.paths.size(); ++i) md4 << "- `" << ex.paths[i] << "`: " << ex.descriptions[i] << "\n";
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   md4 << "\nThe whole demo took " << f("%.1f", seconds) << " s.\n";
   out << md4.str();

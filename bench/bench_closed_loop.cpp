@@ -60,6 +60,24 @@ void BM_ExactPath(benchmark::State& state) {
 }
 BENCHMARK(BM_ExactPath)->Args({0, 6000})->Args({1, 6000})->Args({0, 100000})->Args({1, 100000});
 
+// Both paper axes in one pass (simulate_exact_pair): items = samples per axis.
+void BM_ExactPathPair(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const double ts = builtin_paper_stage().ts_s;
+  const AxisLoop lx = AxisLoop::from_axis(paper_axis(0), ts, "x"), ly = AxisLoop::from_axis(paper_axis(1), ts, "y");
+  const auto r = reference(n, ts);
+  std::vector<double> yx(n), ux(n), yy(n), uy(n);
+  for (auto _ : state) {
+    simulate_exact_pair(lx, {r.data(), nullptr, yx.data(), ux.data()}, ly, {r.data(), nullptr, yy.data(), uy.data()}, n);
+    benchmark::DoNotOptimize(yx.data());
+    benchmark::DoNotOptimize(yy.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(n));
+  state.SetLabel("x and y together: samples per axis");
+}
+BENCHMARK(BM_ExactPathPair)->Arg(6000)->Arg(100000);
+
 // The other branch of run_loop: 3-sample delay and a feedforward signal.
 void BM_ExactPathDelayFeedforward(benchmark::State& state) {
   const int axis = static_cast<int>(state.range(0));

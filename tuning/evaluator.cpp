@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "pdilc/convergence.hpp"
@@ -27,6 +28,9 @@ void TuneSettings::validate() const {
   require(max_evals >= 1, "--max-evals ", max_evals, ": expected >= 1");
   require(std::isfinite(max_time_s) && max_time_s > 0.0, "--max-time ", max_time_s, ": expected > 0 [s]");
   require(threads >= 1 && threads <= 64, "--threads ", threads, ": expected 1..64");
+  require(u_max == "auto" || u_max == "none" || std::strtod(u_max.c_str(), nullptr) > 0.0, "--u-max ", u_max,
+          ": expected auto, none or a bound > 0 [input units]");
+  require(std::isfinite(u_auto_factor) && u_auto_factor > 0.0, "--u-auto-factor ", u_auto_factor, ": expected > 0");
   require(robust_plants >= 1, "--robust-plants ", robust_plants, ": expected >= 1");
   require(std::isfinite(robust_sigma) && robust_sigma > 0.0, "--robust-sigma ", robust_sigma, ": expected > 0");
 }
@@ -34,7 +38,7 @@ void TuneSettings::validate() const {
 std::vector<std::string> ConstraintValues::names() {
   return {"x feedback stable, Ms <= max", "y feedback stable, Ms <= max", "x rho < 1 (eq. (23))",
           "y rho < 1 (eq. (23))", "x monotonic convergence",      "y monotonic convergence",
-          "x control within u_limit",      "y control within u_limit"};
+          "x control effort within its bound", "y control effort within its bound"};
 }
 
 bool ConstraintValues::feasible() const {
@@ -200,8 +204,7 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       double peak = 0.0;
       for (double u : (a == 0 ? run.last.x.u : run.last.y.u)) peak = std::max(peak, std::abs(u));
       k.u_peak[a] = std::max(k.u_peak[a], peak);
-      const auto& lim = st.axis(a).u_limit;
-      if (lim) k.g[6 + a] = std::max(k.g[6 + a], peak / *lim - (1.0 - S.u_margin));
+      if (S.u_bound[a] > 0.0) k.g[6 + a] = std::max(k.g[6 + a], peak / S.u_bound[a] - (1.0 - S.u_margin));
     }
   }
   ev.objective = all_stable ? worst_objective : penalty_;

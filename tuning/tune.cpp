@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <sstream>
 
@@ -77,11 +78,25 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
             "--axis-x/--axis-y files from `pdilc identify`)");
     plants.insert(plants.end(), req.perturbed.begin(), req.perturbed.end());
   }
-  const Evaluator ev(plants, req.trajectory, req.settings);
   TuneOutcome o;
   // Baseline: the paper's gains in reproduce's configuration, same scenario and budget. Its
-  // time tells whether the budget allows the search at all.
+  // time tells whether the budget allows the search at all, and its control effort sets the
+  // automatic bound on the tuned controller's.
   const TuneCandidate base = baseline_candidate(req.stage);
+  TuneSettings settings = req.settings;
+  {
+    const Evaluator probe(plants, req.trajectory, settings);
+    o.baseline = probe.evaluate(base);
+  }
+  for (int a = 0; a < 2; ++a) {
+    const auto& lim = req.stage.axis(a).u_limit;
+    if (settings.u_max == "none") settings.u_bound[a] = 0.0;
+    else if (settings.u_max != "auto") settings.u_bound[a] = std::strtod(settings.u_max.c_str(), nullptr);
+    else if (lim) settings.u_bound[a] = *lim;
+    else settings.u_bound[a] = settings.u_auto_factor * o.baseline.constraints.u_peak[a];
+  }
+  const Evaluator ev(plants, req.trajectory, settings);
+  o.settings = settings;
   o.baseline = ev.evaluate(base);
   require(o.baseline.seconds < req.settings.max_time_s, "--max-time ", req.settings.max_time_s,
           " s is shorter than one evaluation (", f("%.3f", o.baseline.seconds), " s for the paper's gains)");
@@ -171,6 +186,8 @@ nlohmann::json tune_to_json(const TuneOutcome& o) {
     tuned["freq_sup"][ax] = cert.freq_valid ? cert.freq_sup : 0.0;
     tuned["sensitivity_peak"][ax] = k.ms[a];
     tuned["u_peak"][ax] = k.u_peak[a];
+    tuned["u_bound"][ax] = o.settings.u_bound[a];
+    j["baseline"]["u_peak"][ax] = o.baseline.constraints.u_peak[a];
   }
   tuned["monotonic_certified"] = o.certified_monotonic;
   tuned["setup"] = o.tuned_setup.describe();
@@ -196,12 +213,13 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o, cons
   if (req.settings.weight_axes > 0) md << " + " << req.settings.weight_axes << " (RMS x + RMS y)";
   if (req.settings.weight_speed > 0) md << " + " << req.settings.weight_speed << " mean RMS contour over the iterations";
   md << ".\n\n" << format_tune_table(o) << "\n## Tuned settings\n\n" << c.describe() << "\n\n"
-     << "## Constraints at the tuned point\n\n| axis | Ms (<= " << req.settings.ms_max << ") | rho (eq. (23)) | sigma | sup |Q(1-LH)| | max |u| |\n|---|---|---|---|---|---|\n";
+     << "## Constraints at the tuned point\n\n| axis | Ms (<= " << req.settings.ms_max << ") | rho (eq. (23)) | sigma | sup |Q(1-LH)| | max |u| | bound on max |u| |\n|---|---|---|---|---|---|---|\n";
   for (int a = 0; a < 2; ++a) {
     const auto& cert = o.certificate.axes[a];
     md << "| " << Stage::axis_name(a) << " | " << f("%.3f", k.ms[a]) << " | " << f("%.6f", cert.spectral_radius) << " | "
        << f("%.6f", cert.norm2) << " | " << (cert.freq_valid ? f("%.6f", cert.freq_sup) : std::string("-")) << " | "
-       << f("%.3f", k.u_peak[a]) << " |\n";
+       << f("%.3f", k.u_peak[a]) << " | "
+       << (o.settings.u_bound[a] > 0.0 ? f("%.3f", o.settings.u_bound[a]) : std::string("none")) << " |\n";
   }
   md << "\n" << (o.certified_monotonic ? "Monotonic convergence is certified by the analysis (sigma < 1 on both axes)."
                                         : "Monotonic convergence is NOT certified by the full analysis.")

@@ -23,6 +23,7 @@ struct TuneRequest {
 };
 
 struct TuneOutcome {
+  TuneSettings settings;           // as run: with the resolved control-effort bounds
   SearchResult search;
   Evaluation baseline;             // the stage's gains, parallel, Q = none, m = 1
   LearningRun baseline_run, tuned_run;

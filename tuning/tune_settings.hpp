@@ -18,7 +18,14 @@ struct TuneSettings {
   double ms_max = 2.0;             // sensitivity peak of each feedback loop: Ms <= ms_max
   double rho_margin = 0.0;         // eq. (23): rho <= 1 - rho_margin
   double monotonic_margin = 0.01;  // sigma (or the Toeplitz frequency bound) <= 1 - margin
-  double u_margin = 0.0;           // max |u| <= (1 - u_margin) u_limit, where the stage has one
+  double u_margin = 0.0;           // max |u| <= (1 - u_margin) u_bound
+  // Control effort: "auto" bounds each axis' peak |u| by its u_limit where the stage has one,
+  // else by u_auto_factor x the peak of the paper's gains on the same scenario (so that a tuned
+  // controller does not buy accuracy with effort the stage never saw); "none"; or a number
+  // [input units] for both axes.
+  std::string u_max = "auto";
+  double u_auto_factor = 2.0;
+  double u_bound[2] = {0.0, 0.0};  // resolved by run_tune (0: unbounded)
   // Enumerated settings, searched around the continuous search.
   std::vector<Architecture> architectures{Architecture::parallel, Architecture::serial};
   std::vector<int> leads{1};

@@ -9,6 +9,7 @@
 #include "pdilc/json_util.hpp"
 #include "pdilc/learning_run.hpp"
 #include "pdilc/trial_output.hpp"
+#include "tuning/tuned_config.hpp"
 
 namespace pdilc::cli {
 
@@ -17,18 +18,32 @@ void add_simulate_command(CLI::App& app) {
   struct Opts {
     ScenarioOptions scenario;
     LearningOptions learning;
-    std::string out;
+    std::string out, config;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   o->scenario.add_to(sub);
   o->learning.add_to(sub);
+  sub->add_option("--config", o->config, "a tuned config (pdilc tune): its stage, trajectory and learning settings")
+      ->excludes("--stage");
   sub->add_option("--out", o->out, "directory for CSV time series (first and last trial), history and learned tables");
   sub->add_flag("--json", o->json, "print a JSON document on stdout");
   on_run(sub, [o]() {
-    const Stage stage = o->scenario.load_stage();
-    const Trajectory tr = o->scenario.load_trajectory(stage);
-    const LearningSettings settings = o->learning.settings();
+    Stage stage;
+    Trajectory tr;
+    LearningSettings settings;
+    if (!o->config.empty()) {
+      // The tuned config fixes the stage, the scenario and the learning settings.
+      const TunedConfig c = load_tuned_config(o->config);
+      stage = c.stage;
+      tr = make_trajectory(c.trajectory, stage.ts_s);
+      settings = c.learning;
+      settings.iterations = o->learning.iterations;
+    } else {
+      stage = o->scenario.load_stage();
+      tr = o->scenario.load_trajectory(stage);
+      settings = o->learning.settings();
+    }
     const LearningSetup setup = resolve_learning(stage, tr, settings);
     const TrialRunner runner(stage, tr, o->scenario.parsed_integrator());
     const LearningRun run = run_learning(runner, setup);

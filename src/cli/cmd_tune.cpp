@@ -60,7 +60,11 @@ void add_tune_command(CLI::App& app) {
   sub->add_option("--ms-max", o->s.ms_max, "sensitivity peak bound of each feedback loop")->capture_default_str();
   sub->add_option("--rho-margin", o->s.rho_margin, "margin on rho < 1 (eq. (23))")->capture_default_str();
   sub->add_option("--monotonic-margin", o->s.monotonic_margin, "margin on sigma < 1")->capture_default_str();
-  sub->add_option("--u-margin", o->s.u_margin, "margin on max|u| <= u_limit")->capture_default_str();
+  sub->add_option("--u-max", o->s.u_max, "control-effort bound: auto (u_limit, else --u-auto-factor x the paper gains' peak) | none | U")
+      ->capture_default_str();
+  sub->add_option("--u-auto-factor", o->s.u_auto_factor, "automatic bound: this x the peak |u| of the paper's gains")
+      ->capture_default_str();
+  sub->add_option("--u-margin", o->s.u_margin, "margin on max|u| <= its bound")->capture_default_str();
   sub->add_option("--seed", o->s.seed, "seed of the low-discrepancy start (same seed and budget: same result)")->capture_default_str();
   sub->add_option("--global-points", o->s.global_points, "global points per architecture and lead")->capture_default_str();
   sub->add_option("--local-starts", o->s.local_starts, "local COBYLA refinements")->capture_default_str();

@@ -41,7 +41,43 @@ void run_fixed(const AxisLoop& l, const double* r, const double* uff, std::size_
   run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u);
 }
 
+template <int NA, int NB>
+void run_pair_fixed(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b, std::size_t n) {
+  FixedZoh<NA> pa(la.plant);
+  FixedZoh<NB> pb(lb.plant);
+  LoopState<FixedZoh<NA>> sa{pa, la.coeffs, static_cast<std::size_t>(la.delay_samples), a.r, a.uff, a.y, a.u};
+  LoopState<FixedZoh<NB>> sb{pb, lb.coeffs, static_cast<std::size_t>(lb.delay_samples), b.r, b.uff, b.y, b.u};
+  run_loop_pair(sa, sb, n);
+}
+
+template <int NA>
+bool run_pair_a(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b, std::size_t n) {
+  switch (lb.plant.order()) {
+    case 1: return run_pair_fixed<NA, 1>(la, lb, a, b, n), true;
+    case 2: return run_pair_fixed<NA, 2>(la, lb, a, b, n), true;
+    case 3: return run_pair_fixed<NA, 3>(la, lb, a, b, n), true;
+    case 4: return run_pair_fixed<NA, 4>(la, lb, a, b, n), true;
+    default: return false;
+  }
+}
+
 }  // namespace
+
+void simulate_exact_pair(const AxisLoop& la, const AxisRun& a, const AxisLoop& lb, const AxisRun& b,
+                         std::size_t n) {
+  bool done = false;
+  switch (la.plant.order()) {
+    case 1: done = run_pair_a<1>(la, lb, a, b, n); break;
+    case 2: done = run_pair_a<2>(la, lb, a, b, n); break;
+    case 3: done = run_pair_a<3>(la, lb, a, b, n); break;
+    case 4: done = run_pair_a<4>(la, lb, a, b, n); break;
+    default: break;
+  }
+  if (!done) {
+    simulate_exact(la, a.r, a.uff, n, a.y, a.u);
+    simulate_exact(lb, b.r, b.uff, n, b.y, b.u);
+  }
+}
 
 AxisLoop AxisLoop::from_axis(const AxisModel& axis, double ts_s, const std::string& name) {
   axis.validate(name);

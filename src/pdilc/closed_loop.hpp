@@ -27,6 +27,18 @@ struct AxisLoop {
 void simulate_exact(const AxisLoop& loop, const double* r, const double* uff, std::size_t n,
                     double* y, double* u);
 
+// The signals of one axis' run: r and uff in, y and u out (n samples each; uff may be null).
+struct AxisRun {
+  const double* r;
+  const double* uff;
+  double* y;
+  double* u;
+};
+// Two independent axes in one pass (same results as two simulate_exact calls, faster: the two
+// loops' dependency chains overlap).
+void simulate_exact_pair(const AxisLoop& a_loop, const AxisRun& a, const AxisLoop& b_loop, const AxisRun& b,
+                         std::size_t n);
+
 // Closed-loop discrete-time poles: eigenvalues of the loop's state-transition matrix over the
 // state [x; S; e(k-1); u_p(k-1); u(k-1..k-d)].
 std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& loop);

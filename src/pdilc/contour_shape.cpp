@@ -42,10 +42,10 @@ class Triangle final : public GraphShape {
 
 class Parabola final : public GraphShape {
  public:
-  Parabola(double L, double H) : L_(L), H_(H) {}
+  Parabola(double L, double H) : L_(L), H_(H), inv_L_(1.0 / L), k_(4.0 * H / L), c_(-8.0 * H / (L * L)) {}
   GraphPoint eval(double x) const override {
-    const double u = x / L_;
-    return {4.0 * H_ * u * (1.0 - u), 4.0 * H_ * (1.0 - 2.0 * u) / L_, -8.0 * H_ / (L_ * L_)};
+    const double u = x * inv_L_;  // a multiplication: eval runs once per sample per trial
+    return {4.0 * H_ * u * (1.0 - u), k_ * (1.0 - 2.0 * u), c_};
   }
   double x_begin() const override { return 0.0; }
   double x_end() const override { return L_; }
@@ -56,7 +56,7 @@ class Parabola final : public GraphShape {
   }
 
  private:
-  double L_, H_;
+  double L_, H_, inv_L_, k_, c_;
 };
 
 }  // namespace

@@ -108,11 +108,15 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
   };
   for (int j = 0; j <= total; ++j) {
     const bool with_contour = opt.contour_each_iteration || j == 0 || j == total;
+    // Per-sample contour errors only where a trace is kept (first and last trial).
+    const ContourMode mode = (j == 0 && opt.keep_first_trial) || j == total ? ContourMode::per_sample
+                             : with_contour                                 ? ContourMode::rms
+                                                                            : ContourMode::none;
     const bool have_signal = j > 0;
     try {
       if (!pdilc) {
         runner.run(have_signal ? ws.table[0].data() : nullptr, have_signal ? ws.table[1].data() : nullptr,
-                   s.architecture, trace, with_contour);
+                   s.architecture, trace, mode);
       } else {
         AxisTrace& tm = master == 0 ? trace.x : trace.y;
         AxisTrace& ts = master == 0 ? trace.y : trace.x;
@@ -125,7 +129,7 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
         if (have_signal)
           lookup_position_table(s.grid, ws.table[slave].data(), tm.y.data(), n, ws.applied[slave].data());
         runner.run_axis(slave, have_signal ? ws.applied[slave].data() : nullptr, s.architecture, ts);
-        runner.finish(trace, with_contour);
+        runner.finish(trace, mode);
       }
     } catch (const Error& e) {
       if (j == 0) throw;  // the feedback-only trial itself failed: bad input, not an outcome
@@ -179,6 +183,8 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
   // are the ones that trial applied.
   if (learning && run.status == RunStatus::completed)
     for (int a = 0; a < 2; ++a) run.learned[a] = ws.table[a];
+  // A run stopped early (divergence, callback) kept a trial without its per-sample contour.
+  if (run.last.contour.empty() && !run.last.x.y.empty()) runner.finish(run.last, ContourMode::per_sample);
   return run;
 }
 

@@ -21,30 +21,22 @@ struct PidCoefficients {
   }
 };
 
-// Plant concept: `double output() const` (C x), `void step(double u_p)`, `double feedthrough()`.
-// r: what the PID compares with [µm]; uff: added to the PID output (nullptr: none);
-// y [µm] and u [input units] receive n samples each.
+// One axis' loop state over a trial. Plant concept: `double output() const` (C x),
+// `void step(double u_p)`, `double feedthrough() const` (D).
 template <class Plant>
-void run_loop(Plant& plant, const PidCoefficients& c, int delay, const double* r,
-              const double* uff, std::size_t n, double* y, double* u) {
-  const double D = plant.feedthrough();
+struct LoopState {
+  Plant& plant;
+  PidCoefficients c;
+  std::size_t delay;
+  const double* r;    // what the PID compares with [µm]
+  const double* uff;  // added to the PID output (nullptr: none)
+  double* y;          // measured output [µm]
+  double* u;          // controller output [input units]
+  double D = plant.feedthrough();
   double sum_e = 0.0, e_prev = 0.0, up_prev = 0.0;
-  if (delay == 0) {
-    for (std::size_t k = 0; k < n; ++k) {
-      const double yk = plant.output() + D * up_prev;
-      const double e = r[k] - yk;
-      sum_e += e;
-      double uk = c.ce * e + c.cs * sum_e + c.cp * e_prev;
-      if (uff) uk += uff[k];
-      y[k] = yk;
-      u[k] = uk;
-      e_prev = e;
-      plant.step(uk);
-      up_prev = uk;
-    }
-    return;
-  }
-  for (std::size_t k = 0; k < n; ++k) {
+
+  // Sample k of the loop semantics above.
+  inline void step(std::size_t k) {
     const double yk = plant.output() + D * up_prev;
     const double e = r[k] - yk;
     sum_e += e;
@@ -54,9 +46,28 @@ void run_loop(Plant& plant, const PidCoefficients& c, int delay, const double* r
     u[k] = uk;
     e_prev = e;
     // u was written for samples < k; u(k - d) is already in the output array.
-    const double up = k >= static_cast<std::size_t>(delay) ? u[k - static_cast<std::size_t>(delay)] : 0.0;
+    const double up = delay == 0 ? uk : (k >= delay ? u[k - delay] : 0.0);
     plant.step(up);
     up_prev = up;
+  }
+};
+
+// r: what the PID compares with [µm]; uff: added to the PID output (nullptr: none);
+// y [µm] and u [input units] receive n samples each.
+template <class Plant>
+void run_loop(Plant& plant, const PidCoefficients& c, int delay, const double* r,
+              const double* uff, std::size_t n, double* y, double* u) {
+  LoopState<Plant> s{plant, c, static_cast<std::size_t>(delay), r, uff, y, u};
+  for (std::size_t k = 0; k < n; ++k) s.step(k);
+}
+
+// Two independent loops in one pass: their dependency chains (output -> PID -> state) overlap
+// in the CPU, so both axes of a trial cost little more than one.
+template <class PlantA, class PlantB>
+void run_loop_pair(LoopState<PlantA>& a, LoopState<PlantB>& b, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) {
+    a.step(k);
+    b.step(k);
   }
 }
 

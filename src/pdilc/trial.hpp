@@ -19,6 +19,7 @@ struct AxisTrace {
   std::vector<double> u;  // controller output (PID + feedforward) [input units]
   std::vector<double> l;  // learned signal applied in this trial (empty: none)
   std::vector<double> scratch;  // reference the PID sees in the serial architecture
+  double error_rms = 0.0;       // RMS of e [µm]
   double rms_e() const;
 };
 
@@ -27,6 +28,10 @@ struct TrialTrace {
   std::vector<double> contour;  // exact signed contour error [µm]
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;  // [µm]
 };
+
+// How much contour error a trial computes: none, its RMS only (the inner loops), or every
+// sample (reports, CSV files).
+enum class ContourMode { none, rms, per_sample };
 
 // The stage on one trajectory, ready to run trials: immutable, thread-safe.
 class TrialRunner {
@@ -38,12 +43,12 @@ class TrialRunner {
   // Runs one trial with learned signals lx, ly (nullptr: none) entering as `arch` says.
   // Fills `out` (reusing its storage); computes the exact contour error when `contour`.
   void run(const double* lx, const double* ly, Architecture arch, TrialTrace& out,
-           bool contour = true) const;
+           ContourMode contour = ContourMode::per_sample) const;
   // Runs one axis alone (the master, which depends on nothing else).
   void run_axis(int axis, const double* l, Architecture arch, AxisTrace& out) const;
   // Fills the RMS values and (when `contour`) the exact contour error of a trace whose axes
   // have been run.
-  void finish(TrialTrace& trace, bool contour = true) const;
+  void finish(TrialTrace& trace, ContourMode contour = ContourMode::per_sample) const;
 
   // The same stage and trajectory under other feedback gains (the contour reference is kept).
   TrialRunner with_feedback(const PidGains& x, const PidGains& y) const;

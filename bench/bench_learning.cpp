@@ -1,0 +1,66 @@
+// One learning iteration (both axes: trial + update) on the paper's stage, with and without the
+// exact contour error, and the whole `pdilc reproduce` computation. Issue 3's goals: an
+// iteration <= 0.1 ms without contour error and <= 0.2 ms with it on 6000 samples; reproduce
+// (2 contours x 3 controllers x 200 iterations, no figures) <= 0.5 s.
+#include <benchmark/benchmark.h>
+
+#include "pdilc/learning_run.hpp"
+#include "pdilc/reproduce.hpp"
+#include "plants/stage_file.hpp"
+
+using namespace pdilc;
+
+namespace {
+
+// A triangle of exactly 6000 samples (the issue's size): the built-in one, shortened.
+Trajectory triangle_6000(const Stage& st) {
+  TriangleSpec s = default_triangle_spec();
+  s.motion.length_um = 172.1 * (5999.0 - 200.0 - 400.0) / (6106.0 - 200.0 - 400.0);
+  return make_triangle(st.ts_s, s);
+}
+
+void learning_iterations(benchmark::State& state, ControllerKind kind, bool contour) {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = triangle_6000(st);
+  const TrialRunner runner(st, tr, Integrator::exact);
+  LearningSettings ls;
+  ls.controller = kind;
+  ls.iterations = 200;
+  const LearningSetup setup = resolve_learning(st, tr, ls);
+  RunOptions ro;
+  ro.contour_each_iteration = contour;
+  ro.keep_first_trial = false;
+  for (auto _ : state) {
+    const LearningRun run = run_learning(runner, setup, ro);
+    benchmark::DoNotOptimize(run.history.back());
+  }
+  // Per learning iteration (trial of both axes + update): 201 trials per run, the seconds per
+  // trial shown as per_iteration (Google Benchmark prints it with its unit).
+  state.counters["samples"] = static_cast<double>(tr.size());
+  state.counters["per_iteration"] =
+      benchmark::Counter(201.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_TdilcIteration(benchmark::State& s) { learning_iterations(s, ControllerKind::tdilc, false); }
+void BM_TdilcIterationWithContour(benchmark::State& s) { learning_iterations(s, ControllerKind::tdilc, true); }
+void BM_PdilcIteration(benchmark::State& s) { learning_iterations(s, ControllerKind::pdilc, false); }
+void BM_PdilcIterationWithContour(benchmark::State& s) { learning_iterations(s, ControllerKind::pdilc, true); }
+
+void BM_Reproduce(benchmark::State& state) {
+  const Stage& st = builtin_paper_stage();
+  ReproduceSettings rs;
+  rs.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    const ReproduceResult r = run_reproduce(st, rs);
+    benchmark::DoNotOptimize(r.seconds);
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_TdilcIteration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TdilcIterationWithContour)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PdilcIteration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PdilcIterationWithContour)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reproduce)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_MAIN();

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "pdilc/convergence.hpp"
 #include "pdilc/learning_run.hpp"
 #include "pdilc/paper_results.hpp"
 
@@ -19,6 +20,10 @@ struct ReproduceSettings {
   Architecture architecture = Architecture::parallel;  // Fig. 4
   std::vector<std::string> scenarios{"triangle", "parabola"};
   int threads = 2;
+  // A second, stabilised run of both learning controllers with this Q (our choice, not the
+  // paper's; none: skip). It shows what the same gains do once the learning converges.
+  std::string variant_q = "forget:0.99";
+  bool analysis = true;          // the convergence analysis of every learning run
 };
 
 struct ControllerOutcome {
@@ -26,6 +31,8 @@ struct ControllerOutcome {
   LearningSetup setup;
   LearningRun run;
   ContourRms estimators;         // of the last trial
+  bool analysed = false;
+  ConvergenceReport convergence; // eq. (23), sigma, frequency bound of this setup
 };
 
 struct ScenarioOutcome {
@@ -34,6 +41,8 @@ struct ScenarioOutcome {
   paper::RmsRow paper_fb, paper_tdilc, paper_pdilc;
   std::string paper_source;      // "Table II (simulation)" ...
   ControllerOutcome fb, tdilc, pdilc;
+  ControllerOutcome variant_tdilc, variant_pdilc;  // with ReproduceSettings::variant_q
+  bool has_variant = false;
   const ControllerOutcome& by_name(const std::string& c) const;
 };
 
@@ -46,8 +55,10 @@ struct ReproduceResult {
 // Runs every scenario and controller (in parallel threads when settings.threads > 1).
 ReproduceResult run_reproduce(const Stage& stage, const ReproduceSettings& settings);
 
-// Table II / Table IV-style markdown table of one scenario.
-std::string format_reproduce_table(const ScenarioOutcome& s);
+// Table II / Table IV-style markdown table of one scenario (variant: the stabilised runs).
+std::string format_reproduce_table(const ScenarioOutcome& s, bool variant = false);
+// The convergence numbers of the scenario's learning runs, one row per controller and axis.
+std::string format_convergence_table(const ScenarioOutcome& s);
 nlohmann::json reproduce_to_json(const ReproduceResult& r);
 // Figures (PNG) and report.md in `dir`; returns the report's markdown.
 std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r, const std::string& dir);

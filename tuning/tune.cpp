@@ -8,20 +8,12 @@
 #include <sstream>
 
 #include "pdilc/atomic_file.hpp"
+#include "pdilc/text_format.hpp"
 #include "pdilc/gnuplot.hpp"
 #include "pdilc/json_util.hpp"
 #include "pdilc/sensitivity.hpp"
 
 namespace pdilc {
-namespace {
-
-std::string f(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
-}  // namespace
 
 TuneCandidate baseline_candidate(const Stage& stage) {
   TuneCandidate c;
@@ -62,7 +54,7 @@ std::string TuneOutcome::summary() const {
   std::ostringstream os;
   os.precision(4);
   os << "tuned contour RMS " << tuned_run.final_record().rms_contour << " µm against " << baseline_run.final_record().rms_contour
-     << " µm with the paper's gains (" << f("%.3f", tuned_run.final_record().rms_contour / baseline_run.final_record().rms_contour)
+     << " µm with the paper's gains (" << format_number("%.3f", tuned_run.final_record().rms_contour / baseline_run.final_record().rms_contour)
      << "x); " << (certified_monotonic ? "monotonic convergence certified" : "monotonic convergence NOT certified") << "; "
      << search.summary();
   return os.str();
@@ -99,7 +91,7 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   o.settings = settings;
   o.baseline = ev.evaluate(base);
   require(o.baseline.seconds < req.settings.max_time_s, "--max-time ", req.settings.max_time_s,
-          " s is shorter than one evaluation (", f("%.3f", o.baseline.seconds), " s for the paper's gains)");
+          " s is shorter than one evaluation (", format_number("%.3f", o.baseline.seconds), " s for the paper's gains)");
   o.baseline_run = ev.run(base, &o.baseline_setup);
   // Search from the baseline's feedback gains within the free space.
   TuneCandidate start = base;
@@ -141,7 +133,7 @@ std::string format_tune_table(const TuneOutcome& o) {
   std::ostringstream os;
   const auto row = [&](const char* name, const LearningRun& r) {
     const auto& fr = r.final_record();
-    os << "| " << name << " | " << f("%.3f", fr.rms_x) << " | " << f("%.3f", fr.rms_y) << " | " << f("%.3f", fr.rms_contour)
+    os << "| " << name << " | " << format_number("%.3f", fr.rms_x) << " | " << format_number("%.3f", fr.rms_y) << " | " << format_number("%.3f", fr.rms_contour)
        << " | " << r.iterations_to_converge() << (r.status == RunStatus::completed ? "" : " (diverged)") << " |\n";
   };
   os << "| gains (" << o.tuned_run.final_record().iteration << " iterations) | RMS x [µm] | RMS y [µm] | RMS contour [µm] | iterations to 5% |\n"
@@ -149,7 +141,7 @@ std::string format_tune_table(const TuneOutcome& o) {
   row("paper (Table 1; parallel, Q = none, m = 1)", o.baseline_run);
   row("tuned", o.tuned_run);
   os << "\ntuned / paper contour RMS: "
-     << f("%.3f", o.tuned_run.final_record().rms_contour / o.baseline_run.final_record().rms_contour) << "\n";
+     << format_number("%.3f", o.tuned_run.final_record().rms_contour / o.baseline_run.final_record().rms_contour) << "\n";
   return os.str();
 }
 
@@ -216,10 +208,10 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o, cons
      << "## Constraints at the tuned point\n\n| axis | Ms (<= " << req.settings.ms_max << ") | rho (eq. (23)) | sigma | sup |Q(1-LH)| | max |u| | bound on max |u| |\n|---|---|---|---|---|---|---|\n";
   for (int a = 0; a < 2; ++a) {
     const auto& cert = o.certificate.axes[a];
-    md << "| " << Stage::axis_name(a) << " | " << f("%.3f", k.ms[a]) << " | " << f("%.6f", cert.spectral_radius) << " | "
-       << f("%.6f", cert.norm2) << " | " << (cert.freq_valid ? f("%.6f", cert.freq_sup) : std::string("-")) << " | "
-       << f("%.3f", k.u_peak[a]) << " | "
-       << (o.settings.u_bound[a] > 0.0 ? f("%.3f", o.settings.u_bound[a]) : std::string("none")) << " |\n";
+    md << "| " << Stage::axis_name(a) << " | " << format_number("%.3f", k.ms[a]) << " | " << format_number("%.6f", cert.spectral_radius) << " | "
+       << format_number("%.6f", cert.norm2) << " | " << (cert.freq_valid ? format_number("%.6f", cert.freq_sup) : std::string("-")) << " | "
+       << format_number("%.3f", k.u_peak[a]) << " | "
+       << (o.settings.u_bound[a] > 0.0 ? format_number("%.3f", o.settings.u_bound[a]) : std::string("none")) << " |\n";
   }
   md << "\n" << (o.certified_monotonic ? "Monotonic convergence is certified by the analysis (sigma < 1 on both axes)."
                                         : "Monotonic convergence is NOT certified by the full analysis.")

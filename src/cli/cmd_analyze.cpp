@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/scenario_options.hpp"
 #include "pdilc/convergence.hpp"
 #include "pdilc/error.hpp"
 #include "plants/stage_file.hpp"
@@ -16,33 +17,11 @@ namespace pdilc::cli {
 namespace {
 
 struct AnalyzeOptions {
-  std::string stage = "paper";
-  std::string trajectory = "triangle";
-  std::string controller = "tdilc";
-  std::string q = "none";
-  int lead = 1;
-  std::string architecture = "parallel";
-  std::optional<double> dx_um;
-  std::string master = "x";
-  std::string learn_x, learn_y;  // "KP,KI,KD"
+  ScenarioOptions scenario;
+  LearningOptions learning;
   std::optional<long long> samples;
   bool json = false;
 };
-
-PidGains parse_gains_option(const std::string& text, const std::string& option) {
-  std::istringstream is(text);
-  std::string part;
-  std::vector<double> v;
-  while (std::getline(is, part, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(part.c_str(), &end);
-    if (part.empty() || *end != '\0' || !std::isfinite(x))
-      fail(option, " ", text, ": \"", part, "\" is not a number (expected KP,KI,KD)");
-    v.push_back(x);
-  }
-  require(v.size() == 3, option, " ", text, ": expected three numbers KP,KI,KD");
-  return {v[0], v[1], v[2]};
-}
 
 // A finite number, or null (never NaN or inf in a JSON document).
 nlohmann::json finite(double v) {
@@ -50,25 +29,16 @@ nlohmann::json finite(double v) {
 }
 
 int run_analyze(const AnalyzeOptions& o) {
-  LearningSettings s;
-  s.controller = parse_controller(o.controller);
+  LearningSettings s = o.learning.settings();
   require(s.controller != ControllerKind::fb,
           "--controller fb: feedback only has no learning "
           "iteration to analyse: expected tdilc or pdilc");
-  s.q = QFilterSpec::parse(o.q);
-  s.lead = o.lead;
-  s.architecture = parse_architecture(o.architecture);
-  s.dx_um = o.dx_um;
-  require(o.master == "x" || o.master == "y", "--master ", o.master, ": expected x or y");
-  s.master = o.master == "x" ? 0 : 1;
-  if (!o.learn_x.empty()) s.gains_x = parse_gains_option(o.learn_x, "--learn-x");
-  if (!o.learn_y.empty()) s.gains_y = parse_gains_option(o.learn_y, "--learn-y");
   if (o.samples)
-    require(*o.samples > static_cast<long long>(o.lead) + 1, "--samples ", *o.samples,
-            ": expected more than --lead + 1 = ", o.lead + 1, " samples");
+    require(*o.samples > static_cast<long long>(s.lead) + 1, "--samples ", *o.samples,
+            ": expected more than --lead + 1 = ", s.lead + 1, " samples");
 
   // The analysis is of the linear part of each axis.
-  Stage stage = load_stage(o.stage);
+  Stage stage = o.scenario.load_stage();
   std::vector<std::string> notes;
   for (int a = 0; a < 2; ++a) {
     AxisModel& ax = stage.axis(a);
@@ -82,7 +52,7 @@ int run_analyze(const AnalyzeOptions& o) {
     ax.u_limit.reset();
     ax.friction = Friction{};
   }
-  const Trajectory tr = make_trajectory(o.trajectory, stage.ts_s);
+  const Trajectory tr = o.scenario.load_trajectory(stage);
   LearningSetup setup = resolve_learning(stage, tr, s);
   Trajectory analysed = tr;
   if (o.samples) {
@@ -191,30 +161,8 @@ void add_analyze_command(CLI::App& app) {
       "analyze",
       "convergence analysis of the learning iteration per axis: spectral radius (eq. (23)), "
       "induced 2-norm, frequency-domain bound, first Markov parameter, eq. (24)");
-  sub->add_option("--stage", o->stage,
-                  "stage file (TOML), or 'paper' for the built-in stage of eq. (25)")
-      ->capture_default_str();
-  sub->add_option("--trajectory", o->trajectory,
-                  "triangle | parabola | FILE.csv (header t,x,y; s, µm, µm)")
-      ->capture_default_str();
-  sub->add_option("--controller", o->controller, "tdilc | pdilc")->capture_default_str();
-  sub->add_option(
-         "--q", o->q,
-         "Q filter: none | forget:F | lowpass:ORDER:HZ (PDILC: Hz at the nominal master speed)")
-      ->capture_default_str();
-  sub->add_option("--lead", o->lead, "lead m: learn from e(k+m)")->capture_default_str();
-  sub->add_option(
-         "--architecture", o->architecture,
-         "parallel (learned signal added to the PID output) | serial (added to the reference)")
-      ->capture_default_str();
-  sub->add_option(
-      "--dx", o->dx_um,
-      "PDILC position sampling distance [µm] (default: the master's largest travel per sample)");
-  sub->add_option("--master", o->master, "PDILC master axis: x | y")->capture_default_str();
-  sub->add_option("--learn-x", o->learn_x,
-                  "x learning gains KP,KI,KD (default: the stage's [x.learning])");
-  sub->add_option("--learn-y", o->learn_y,
-                  "y learning gains KP,KI,KD (default: the stage's [y.learning])");
+  o->scenario.add_to(sub, false);
+  o->learning.add_to(sub, "tdilc", false);
   sub->add_option(
       "--samples", o->samples,
       "trial length N for the lifted matrices (TDILC: overrides the trajectory's length; PDILC: "

@@ -67,11 +67,12 @@ PidGains parse_gains(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
-void LearningOptions::add_to(CLI::App* app, const std::string& default_controller) {
+void LearningOptions::add_to(CLI::App* app, const std::string& default_controller, bool with_iterations) {
   controller = default_controller;
   app->add_option("--controller", controller, "fb | tdilc | pdilc")->capture_default_str();
-  app->add_option("--iterations", iterations, "learning iterations after iteration 0 (feedback only)")
-      ->capture_default_str();
+  if (with_iterations)
+    app->add_option("--iterations", iterations, "learning iterations after iteration 0 (feedback only)")
+        ->capture_default_str();
   app->add_option("--q", q, "Q filter: none | forget:F | lowpass:ORDER:HZ (PDILC: Hz at the nominal master speed)")
       ->capture_default_str();
   app->add_option("--lead", lead, "lead m: learn from e(k+m)")->capture_default_str();

@@ -1,6 +1,8 @@
 #include "pdilc/closed_loop.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
 #include <sstream>
 
 namespace pdilc {
@@ -114,25 +116,28 @@ void simulate_exact(const AxisLoop& l, const double* r, const double* uff, std::
   }
 }
 
-std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& l) {
-  // State xi = [x (n); S(k-1); e(k-1); u_p(k-1); u(k-1), ..., u(k-d)]; one step of the
-  // unforced loop (r = 0, u_ff = 0) is linear in xi, so its matrix is built column by column.
-  // Without integral action (Ki = 0) the sum S feeds nothing back: it is left out, or its
-  // unobservable mode at z = 1 would be reported as an unstable pole.
+LearnedSignalLoop learned_signal_loop(const AxisLoop& l, Architecture arch) {
   const int n = l.plant.order(), d = l.delay_samples;
+  // Without integral action the running sum S feeds nothing back; keeping it would put an
+  // unobservable mode on z = 1, where (zI - A) is singular although H(1) is finite.
   const bool integral = l.coeffs.cs != 0.0;
-  const int iS = n, ie = n + 1, iu = n + 2, ib = n + 3;
-  const int dim = n + 3 + d;
-  const auto step = [&](const Eigen::VectorXd& xi) {
+  int idx = n;
+  const int iS = integral ? idx++ : -1;
+  const int ie = idx++, iu = idx++, ib = idx;
+  const int dim = ib + d;
+  const bool serial = arch == Architecture::serial;
+  // One sample of run_loop (pdilc/loop.hpp) with r = l (serial) or u_ff = l (parallel).
+  const auto step = [&](const Eigen::VectorXd& xi, double lin, double& y) {
     Eigen::VectorXd next = Eigen::VectorXd::Zero(dim);
     const Eigen::VectorXd x = xi.head(n);
-    const double y = l.plant.C * x + l.plant.D * xi(iu);
-    const double e = -y;
+    y = l.plant.C.dot(x) + l.plant.D * xi(iu);
+    const double e = (serial ? lin : 0.0) - y;
     const double S = integral ? xi(iS) + e : 0.0;
-    const double u = l.coeffs.ce * e + l.coeffs.cs * S + l.coeffs.cp * xi(ie);
+    double u = l.coeffs.ce * e + l.coeffs.cs * S + l.coeffs.cp * xi(ie);
+    if (!serial) u += lin;
     const double up = d == 0 ? u : xi(ib + d - 1);
     next.head(n) = l.plant.Ad * x + l.plant.Bd * up;
-    next(iS) = S;
+    if (integral) next(iS) = S;
     next(ie) = e;
     next(iu) = up;
     if (d > 0) {
@@ -141,21 +146,45 @@ std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& l) {
     }
     return next;
   };
-  Eigen::MatrixXd A(dim, dim);
-  for (int j = 0; j < dim; ++j) A.col(j) = step(Eigen::VectorXd::Unit(dim, j));
-  if (!integral) {
-    // Drop row and column iS (all zero).
-    Eigen::MatrixXd B(dim - 1, dim - 1);
-    for (int i = 0, bi = 0; i < dim; ++i) {
-      if (i == iS) continue;
-      for (int j = 0, bj = 0; j < dim; ++j) {
-        if (j == iS) continue;
-        B(bi, bj++) = A(i, j);
-      }
-      ++bi;
-    }
-    A = B;
+  LearnedSignalLoop s;
+  s.A.resize(dim, dim);
+  double y = 0.0;
+  for (int j = 0; j < dim; ++j) s.A.col(j) = step(Eigen::VectorXd::Unit(dim, j), 0.0, y);
+  s.B = step(Eigen::VectorXd::Zero(dim), 1.0, y);
+  s.C = Eigen::RowVectorXd::Zero(dim);
+  s.C.head(n) = l.plant.C;
+  s.C(iu) = l.plant.D;
+  return s;
+}
+
+std::complex<double> LearnedSignalLoop::response(double omega) const {
+  const int n = static_cast<int>(A.rows());
+  const std::complex<double> z = std::polar(1.0, omega);
+  const Eigen::MatrixXcd M = z * Eigen::MatrixXcd::Identity(n, n) - A.cast<std::complex<double>>();
+  const Eigen::VectorXcd x = M.partialPivLu().solve(B.cast<std::complex<double>>());
+  return (C.cast<std::complex<double>>() * x)(0);
+}
+
+std::vector<double> LearnedSignalLoop::impulse_response(std::size_t n) const {
+  std::vector<double> h(n, 0.0);
+  Eigen::VectorXd x = B, t(B.size());
+  for (std::size_t k = 1; k < n; ++k) {
+    h[k] = C.dot(x);
+    t.noalias() = A * x;
+    x.swap(t);
   }
+  return h;
+}
+
+double LearnedSignalLoop::spectral_radius() const {
+  if (A.rows() == 0) return 0.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& l) {
+  // The unforced loop's state transition (the learned-signal entry does not change A).
+  const Eigen::MatrixXd A = learned_signal_loop(l, Architecture::parallel).A;
   Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
   std::vector<std::complex<double>> poles;
   for (int i = 0; i < A.rows(); ++i) poles.push_back(es.eigenvalues()(i));

@@ -9,6 +9,7 @@
 #include "identification/identify.hpp"
 #include "identification/log_synthesis.hpp"
 #include "pdilc/atomic_file.hpp"
+#include "pdilc/text_format.hpp"
 #include "pdilc/reproduce.hpp"
 #include "plants/stage_file.hpp"
 #include "tuning/tune.hpp"
@@ -16,16 +17,10 @@
 namespace pdilc {
 namespace {
 
-std::string f(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
 std::string poly(const std::vector<double>& c) {
   std::ostringstream os;
   os << "[";
-  for (std::size_t i = 0; i < c.size(); ++i) os << (i ? ", " : "") << f("%.5g", c[i]);
+  for (std::size_t i = 0; i < c.size(); ++i) os << (i ? ", " : "") << format_number("%.5g", c[i]);
   return os.str() + "]";
 }
 
@@ -58,7 +53,7 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
     stage.axis(a).plant = fit.model;
     stage.axis(a).delay_samples = 0;
     md << "| " << axis << " | " << poly(fit.model.num) << " | " << poly(fit.model.den) << " | "
-       << f("%.2f", fit.fit_percent) << " | " << f("%.4f", fit.dc_gain) << " | " << poly(paper.axis(a).plant.num)
+       << format_number("%.2f", fit.fit_percent) << " | " << format_number("%.4f", fit.dc_gain) << " | " << poly(paper.axis(a).plant.num)
        << " | " << poly(paper.axis(a).plant.den) << " |\n";
   }
   md << "\n![x fit](identify_x.png)\n![y fit](identify_y.png)\n\n";
@@ -104,7 +99,7 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
   md4 << "## 4. Export (`pdilc export tune/tuned.toml --out export`)\n\n";
   for (std::size_t i = 0; i < ex.paths.size(); ++i) md4 << "- `" << ex.paths[i] << "`: " << ex.descriptions[i] << "\n";
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  md4 << "\nThe whole demo took " << f("%.1f", seconds) << " s.\n";
+  md4 << "\nThe whole demo took " << format_number("%.1f", seconds) << " s.\n";
   out << md4.str();
   write_file_atomic(dir + "/report.md", md.str() + md2.str() + md3.str() + md4.str());
   out << "\nwrote " << dir << "/report.md\n";

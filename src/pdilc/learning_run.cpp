@@ -8,14 +8,8 @@
 namespace pdilc {
 
 std::vector<double> markov_parameters(const AxisLoop& loop, Architecture arch, int count) {
-  const std::size_t n = static_cast<std::size_t>(count) + 1;
-  std::vector<double> impulse(n, 0.0), zero(n, 0.0), y(n), u(n);
-  impulse[0] = 1.0;
-  if (arch == Architecture::parallel)
-    simulate_exact(loop, zero.data(), impulse.data(), n, y.data(), u.data());
-  else
-    simulate_exact(loop, impulse.data(), nullptr, n, y.data(), u.data());
-  return std::vector<double>(y.begin() + 1, y.end());
+  const auto h = learned_signal_loop(loop, arch).impulse_response(static_cast<std::size_t>(count) + 1);
+  return std::vector<double>(h.begin() + 1, h.end());
 }
 
 int LearningRun::iterations_to_converge(double fraction) const {

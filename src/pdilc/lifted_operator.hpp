@@ -26,21 +26,6 @@
 
 namespace pdilc {
 
-// The closed loop from the learned signal l to the output y as a discrete state space
-//   xi(k+1) = A xi(k) + B l(k),  y(k) = C xi(k)   (strictly proper: h(0) = 0)
-// over xi = [x; S(k-1); e(k-1); u_p(k-1); u(k-1..k-d)] (S left out without integral action, so
-// that no unobservable mode sits on z = 1). Built by probing one step of the loop semantics.
-struct LearnedSignalLoop {
-  Eigen::MatrixXd A;
-  Eigen::VectorXd B;
-  Eigen::RowVectorXd C;
-  // H(e^{j omega}) = C (e^{j omega} I - A)^{-1} B, omega in rad/sample.
-  std::complex<double> response(double omega) const;
-  // h(0..n-1): h(k) = C A^{k-1} B, h(0) = 0.
-  std::vector<double> impulse_response(std::size_t n) const;
-  double spectral_radius() const;  // largest |eigenvalue of A| (closed-loop poles)
-};
-LearnedSignalLoop learned_signal_loop(const AxisLoop& loop, Architecture architecture);
 
 // The iteration matrix G of one axis and its building blocks, matrix-free. A workspace: holds
 // scratch buffers, so use one per thread (construction is O(N)).

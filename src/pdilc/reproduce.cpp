@@ -8,17 +8,12 @@
 #include <thread>
 
 #include "pdilc/atomic_file.hpp"
+#include "pdilc/text_format.hpp"
 #include "pdilc/gnuplot.hpp"
 #include "pdilc/json_util.hpp"
 
 namespace pdilc {
 namespace {
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 double reduction(double value, double fb) { return fb > 0.0 ? 100.0 * (1.0 - value / fb) : 0.0; }
 
@@ -115,14 +110,14 @@ std::string format_reproduce_table(const ScenarioOutcome& s, bool variant) {
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   const auto line = [&](const char* label, const ControllerOutcome& c, const paper::RmsRow& p, bool is_fb) {
     const auto& f = c.run.final_record();
-    os << "| " << label << " | " << fmt("%.2f", f.rms_x) << " | " << fmt("%.2f", p.x) << " | "
-       << fmt("%.2f", f.rms_y) << " | " << fmt("%.2f", p.y) << " | " << fmt("%.2f", f.rms_contour) << " | "
-       << fmt("%.2f", p.contour) << " | ";
+    os << "| " << label << " | " << format_number("%.2f", f.rms_x) << " | " << format_number("%.2f", p.x) << " | "
+       << format_number("%.2f", f.rms_y) << " | " << format_number("%.2f", p.y) << " | " << format_number("%.2f", f.rms_contour) << " | "
+       << format_number("%.2f", p.contour) << " | ";
     if (is_fb) {
       os << "- | - | - |";
     } else {
-      os << fmt("%+.0f%%", -reduction(f.rms_contour, s.fb.run.final_record().rms_contour)) << " | "
-         << fmt("%+.0f%%", -reduction(p.contour, s.paper_fb.contour)) << " | "
+      os << format_number("%+.0f%%", -reduction(f.rms_contour, s.fb.run.final_record().rms_contour)) << " | "
+         << format_number("%+.0f%%", -reduction(p.contour, s.paper_fb.contour)) << " | "
          << c.run.iterations_to_converge() << (c.run.status == RunStatus::completed ? "" : " (diverged)") << " |";
     }
     os << "\n";
@@ -142,8 +137,8 @@ std::string format_convergence_table(const ScenarioOutcome& s) {
     for (int a = 0; a < 2; ++a) {
       const AxisConvergence& r = c.convergence.axes[a];
       os << "| " << c.controller << ", Q = " << c.setup.q.spec().to_string() << " | " << Stage::axis_name(a) << " | "
-         << fmt("%.4g", r.first_markov) << " | " << fmt("%.8f", r.spectral_radius) << " | " << fmt("%.6f", r.norm2)
-         << " | " << (r.freq_valid ? fmt("%.6f", r.freq_sup) : std::string("-")) << " | "
+         << format_number("%.4g", r.first_markov) << " | " << format_number("%.8f", r.spectral_radius) << " | " << format_number("%.6f", r.norm2)
+         << " | " << (r.freq_valid ? format_number("%.6f", r.freq_sup) : std::string("-")) << " | "
          << (r.asymptotically_stable ? "yes" : "no") << " | " << (r.monotonic ? "yes" : "no") << " |\n";
     }
   };
@@ -247,16 +242,16 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
       std::size_t best = 0;
       for (std::size_t j = 1; j < h.size(); ++j)
         if (h[j].rms_contour < h[best].rms_contour) best = j;
-      md << "- " << c->controller << ": the contour RMS falls from " << fmt("%.2f", h.front().rms_contour) << " µm to its minimum "
-         << fmt("%.2f", h[best].rms_contour) << " µm at iteration " << h[best].iteration << " and ends at "
-         << fmt("%.2f", h.back().rms_contour) << " µm at iteration " << h.back().iteration << ".";
+      md << "- " << c->controller << ": the contour RMS falls from " << format_number("%.2f", h.front().rms_contour) << " µm to its minimum "
+         << format_number("%.2f", h[best].rms_contour) << " µm at iteration " << h[best].iteration << " and ends at "
+         << format_number("%.2f", h.back().rms_contour) << " µm at iteration " << h.back().iteration << ".";
       for (int a = 0; a < 2; ++a) {
         const AxisConvergence& cv = c->convergence.axes[a];
         if (!cv.asymptotically_stable)
-          md << " Axis " << Stage::axis_name(a) << ": rho = " << fmt("%.6f", cv.spectral_radius)
-             << " > 1, condition (23) fails (p1 = " << fmt("%.3g", cv.first_markov) << ").";
+          md << " Axis " << Stage::axis_name(a) << ": rho = " << format_number("%.6f", cv.spectral_radius)
+             << " > 1, condition (23) fails (p1 = " << format_number("%.3g", cv.first_markov) << ").";
         else if (!cv.monotonic)
-          md << " Axis " << Stage::axis_name(a) << ": rho < 1 but sigma = " << fmt("%.5f", cv.norm2)
+          md << " Axis " << Stage::axis_name(a) << ": rho < 1 but sigma = " << format_number("%.5f", cv.norm2)
              << " > 1: transients can grow before the error converges.";
       }
       md << "\n";
@@ -281,7 +276,7 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
          << format_reproduce_table(s, true) << "\n";
       const double t = s.variant_tdilc.run.final_record().rms_contour, p = s.variant_pdilc.run.final_record().rms_contour;
       md << "- With the learning stabilised, PDILC ends " << (p < t ? "below" : "above") << " TDILC in contour RMS ("
-         << fmt("%.2f", p) << " against " << fmt("%.2f", t) << " µm); the paper reports PDILC below TDILC.\n";
+         << format_number("%.2f", p) << " against " << format_number("%.2f", t) << " µm); the paper reports PDILC below TDILC.\n";
     }
     md << "\n";
     const std::string base = dir + "/" + s.name;
@@ -327,7 +322,7 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
        << "![XY path](" << s.name << "_xy.png)\n\n"
        << "![axis errors](" << s.name << "_axis_errors.png)\n\n";
   }
-  md << "Computing time without figures: " << fmt("%.3f", r.seconds) << " s.\n";
+  md << "Computing time without figures: " << format_number("%.3f", r.seconds) << " s.\n";
   write_file_atomic(dir + "/report.md", md.str());
   return md.str();
 }

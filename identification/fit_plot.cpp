@@ -11,6 +11,7 @@
 
 #include "pdilc/atomic_file.hpp"
 #include "pdilc/error.hpp"
+#include "pdilc/gnuplot.hpp"
 
 namespace pdilc::ident {
 namespace {
@@ -21,32 +22,16 @@ std::string gnuplot_quoted(const std::string& s) {
   return out + "'";
 }
 
-std::string extension(const std::string& path) {
-  const auto ext = std::filesystem::path(path).extension().string();
-  std::string lower;
-  for (char c : ext) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower;
-}
-
 }  // namespace
 
 void plot_fit(const IoLog& log, const FitReport& r, const std::string& path) {
-  const std::string ext = extension(path);
-  std::string terminal;
-  if (ext == ".png")
-    terminal = "pngcairo size 1100,750 noenhanced font 'Sans,10'";
-  else if (ext == ".svg")
-    terminal = "svg size 1100,750 noenhanced font 'Sans,10'";
-  else
-    fail("--plot ", path, ": expected a file name ending in .png or .svg");
+  const std::string terminal = gnuplot_terminal(path, 1100, 750, false, "--plot");
   require(r.fitted.size() == log.size(), "--plot: the report has no fitted output for this log");
-  const std::filesystem::path target(path);
-  if (target.has_parent_path()) make_directories(target.parent_path().string());
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + ext;
+  const std::string tmp = gnuplot_temp_output(path);
 
   std::ostringstream cmd;
   cmd.precision(10);
-  cmd << "set terminal " << terminal << "\n";
+  cmd << terminal;
   cmd << "set output " << gnuplot_quoted(tmp) << "\n";
   cmd << "$d << EOD\n";
   for (size_t k = 0; k < log.size(); ++k)
@@ -69,41 +54,7 @@ void plot_fit(const IoLog& log, const FitReport& r, const std::string& path) {
   cmd << "plot $d using 1:5 with steps lw 1 lc rgb '#207020' title 'input'\n";
   cmd << "unset multiplot\nset output\n";
 
-  // gnuplot's own messages go to a log file, quoted in the error if it fails (never to stdout,
-  // which may carry --json).
-  const std::string gp_log = (std::filesystem::temp_directory_path() /
-                              ("pdilc-gnuplot-" + std::to_string(::getpid()) + ".log"))
-                                 .string();
-  FILE* gp = ::popen(("gnuplot 2>" + gp_log).c_str(), "w");
-  require(gp != nullptr, "--plot ", path,
-          ": cannot start gnuplot (is package gnuplot-nox installed?)");
-  const std::string text = cmd.str();
-  const size_t written = std::fwrite(text.data(), 1, text.size(), gp);
-  const int status = ::pclose(gp);
-  const bool ok =
-      written == text.size() && status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  std::error_code ec;
-  std::string first_message;
-  if (!ok) {
-    std::ifstream is(gp_log);
-    std::string line;
-    while (std::getline(is, line) && first_message.empty())
-      if (line.find_first_not_of(" \t^") != std::string::npos) first_message = line;
-  }
-  std::filesystem::remove(gp_log, ec);
-  if (!ok) {
-    std::filesystem::remove(tmp, ec);
-    fail("--plot ", path, ": gnuplot failed (exit status ",
-         (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1,
-         first_message.empty() ? "" : ": ", first_message, "; is package gnuplot-nox installed?)");
-  }
-  require(std::filesystem::exists(tmp) && std::filesystem::file_size(tmp) > 0, "--plot ", path,
-          ": gnuplot wrote no output");
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    fail("--plot ", path, ": cannot move the plot into place");
-  }
+  render_with_gnuplot(cmd.str(), tmp, path, "--plot");
 }
 
 }  // namespace pdilc::ident

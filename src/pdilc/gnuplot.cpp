@@ -23,15 +23,6 @@ std::string quote(const std::string& s) {
   return out + "\"";
 }
 
-std::string terminal_for(const std::string& path, int w, int h) {
-  const auto ext = std::filesystem::path(path).extension().string();
-  std::ostringstream os;
-  if (ext == ".png") os << "set terminal pngcairo size " << w << "," << h << " enhanced font 'Sans,10'\n";
-  else if (ext == ".svg") os << "set terminal svg size " << w << "," << h << " enhanced font 'Sans,10' background rgb 'white'\n";
-  else fail(path, ": unknown picture format (expected .png or .svg)");
-  return os.str();
-}
-
 // Appends one panel's commands; data files are written under `tmpdir`.
 void panel_script(const PlotSpec& s, const std::string& tmpdir, int panel, std::ostringstream& gp) {
   gp << "reset\n";  // `reset` keeps the terminal and the output file
@@ -59,19 +50,6 @@ void panel_script(const PlotSpec& s, const std::string& tmpdir, int panel, std::
   gp << "\n";
 }
 
-void run_gnuplot(const std::string& script, const std::string& tmp_out, const std::string& path) {
-  FILE* p = ::popen("gnuplot 2>&1", "w");
-  require(p != nullptr, path, ": cannot start gnuplot (install the Debian package gnuplot-nox)");
-  std::fwrite(script.data(), 1, script.size(), p);
-  const int status = ::pclose(p);
-  if (status != 0 || !std::filesystem::exists(tmp_out) || std::filesystem::file_size(tmp_out) == 0) {
-    std::remove(tmp_out.c_str());
-    fail(path, ": gnuplot failed (exit status ", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-         "); is gnuplot-nox installed?");
-  }
-  std::filesystem::rename(tmp_out, path);
-}
-
 struct TempDir {
   std::string path;
   TempDir() {
@@ -87,6 +65,54 @@ struct TempDir {
 
 }  // namespace
 
+std::string gnuplot_terminal(const std::string& path, int w, int h, bool enhanced, const std::string& what) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string mode = enhanced ? " enhanced" : " noenhanced";
+  std::ostringstream os;
+  if (ext == ".png") os << "set terminal pngcairo size " << w << "," << h << mode << " font 'Sans,10'\n";
+  else if (ext == ".svg") os << "set terminal svg size " << w << "," << h << mode << " font 'Sans,10' background rgb 'white'\n";
+  else fail(what, " ", path, ": expected a file name ending in .png or .svg");
+  return os.str();
+}
+
+std::string gnuplot_temp_output(const std::string& path) {
+  return path + ".tmp." + std::to_string(::getpid()) + std::filesystem::path(path).extension().string();
+}
+
+void render_with_gnuplot(const std::string& script, const std::string& tmp, const std::string& path,
+                         const std::string& what) {
+  const std::filesystem::path target(path);
+  if (target.has_parent_path()) make_directories(target.parent_path().string());
+  // gnuplot's own messages go to a log file, quoted in the error if it fails.
+  const std::string log = (std::filesystem::temp_directory_path() /
+                           ("pdilc-gnuplot-" + std::to_string(::getpid()) + ".log")).string();
+  FILE* gp = ::popen(("gnuplot 2>" + log).c_str(), "w");
+  require(gp != nullptr, what, " ", path, ": cannot start gnuplot (is package gnuplot-nox installed?)");
+  const std::size_t written = std::fwrite(script.data(), 1, script.size(), gp);
+  const int status = ::pclose(gp);
+  const bool ok = written == script.size() && status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  std::error_code ec;
+  std::string first_message;
+  if (!ok) {
+    std::ifstream is(log);
+    std::string line;
+    while (std::getline(is, line) && first_message.empty())
+      if (line.find_first_not_of(" \t^") != std::string::npos) first_message = line;
+  }
+  std::filesystem::remove(log, ec);
+  if (!ok || !std::filesystem::exists(tmp) || std::filesystem::file_size(tmp) == 0) {
+    std::filesystem::remove(tmp, ec);
+    fail(what, " ", path, ": gnuplot failed (exit status ", (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1,
+         first_message.empty() ? "" : ": ", first_message, "; is package gnuplot-nox installed?)");
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    fail(what, " ", path, ": cannot move the picture into place: ", ec.message());
+  }
+}
+
 bool gnuplot_available() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
 
 void plot_to_file(const PlotSpec& spec, const std::string& path) {
@@ -96,22 +122,16 @@ void plot_to_file(const PlotSpec& spec, const std::string& path) {
 void plot_stack_to_file(const std::vector<PlotSpec>& panels, const std::string& path, int width,
                         int height_per_panel) {
   require(!panels.empty(), path, ": nothing to plot");
-  const std::filesystem::path target(path);
-  if (target.has_parent_path()) make_directories(target.parent_path().string());
   TempDir tmp;
-  const std::string tmp_out = path + ".tmp." + std::to_string(::getpid()) + target.extension().string();
+  const std::string tmp_out = gnuplot_temp_output(path);
   const int height = panels.size() == 1 ? height_per_panel : height_per_panel * static_cast<int>(panels.size());
   std::ostringstream gp;
-  gp << terminal_for(path, width, height) << "set output " << quote(tmp_out) << "\n";
+  gp << gnuplot_terminal(path, width, height, true, "figure") << "set output " << quote(tmp_out) << "\n";
   if (panels.size() > 1) gp << "set multiplot layout " << panels.size() << ",1\n";
-  for (std::size_t i = 0; i < panels.size(); ++i) {
-    std::ostringstream one;
-    panel_script(panels[i], tmp.path, static_cast<int>(i), one);
-    gp << one.str();
-  }
+  for (std::size_t i = 0; i < panels.size(); ++i) panel_script(panels[i], tmp.path, static_cast<int>(i), gp);
   if (panels.size() > 1) gp << "unset multiplot\n";
   gp << "set output\n";
-  run_gnuplot(gp.str(), tmp_out, path);
+  render_with_gnuplot(gp.str(), tmp_out, path, "figure");
 }
 
 }  // namespace pdilc

@@ -32,4 +32,14 @@ void plot_stack_to_file(const std::vector<PlotSpec>& panels, const std::string& 
 
 bool gnuplot_available();
 
+// The one place pdilc runs gnuplot: feeds `script` (which must write `temp_output`) to gnuplot's
+// stdin, keeps gnuplot's messages out of stdout (which may carry --json), and renames the
+// picture to `path` only if gnuplot exited cleanly. `what` names the option or figure in errors.
+void render_with_gnuplot(const std::string& script, const std::string& temp_output, const std::string& path,
+                         const std::string& what);
+// A temporary output name next to `path`, with the same extension.
+std::string gnuplot_temp_output(const std::string& path);
+// "set terminal ..." for a .png (pngcairo) or .svg path; throws naming `what` otherwise.
+std::string gnuplot_terminal(const std::string& path, int width, int height, bool enhanced, const std::string& what);
+
 }  // namespace pdilc

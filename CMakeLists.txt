@@ -69,12 +69,16 @@ if(PDILC_BUILD_TESTS)
   catch_discover_tests(pdilc_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
 
+# Examples are built with everything else; the tests run them (tests/core/*example*).
 file(GLOB PDILC_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.cpp)
 foreach(example ${PDILC_EXAMPLES})
   get_filename_component(name ${example} NAME_WE)
   add_executable(example_${name} ${example})
   target_compile_options(example_${name} PRIVATE -Wall -Wextra)
   target_link_libraries(example_${name} PRIVATE pdilc_core)
+  if(PDILC_BUILD_TESTS)
+    add_dependencies(pdilc_tests example_${name})
+  endif()
 endforeach()
 
 if(PDILC_BUILD_BENCH)

@@ -64,11 +64,13 @@ BENCHMARK(BM_ExactPath)->Args({0, 6000})->Args({1, 6000})->Args({0, 100000})->Ar
 void BM_ExactPathPair(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const double ts = builtin_paper_stage().ts_s;
-  const AxisLoop lx = AxisLoop::from_axis(paper_axis(0), ts, "x"), ly = AxisLoop::from_axis(paper_axis(1), ts, "y");
+  const AxisLoop lx = AxisLoop::from_axis(paper_axis(0), ts, "x"),
+                 ly = AxisLoop::from_axis(paper_axis(1), ts, "y");
   const auto r = reference(n, ts);
   std::vector<double> yx(n), ux(n), yy(n), uy(n);
   for (auto _ : state) {
-    simulate_exact_pair(lx, {r.data(), nullptr, yx.data(), ux.data()}, ly, {r.data(), nullptr, yy.data(), uy.data()}, n);
+    simulate_exact_pair(lx, {r.data(), nullptr, yx.data(), ux.data()}, ly,
+                        {r.data(), nullptr, yy.data(), uy.data()}, n);
     benchmark::DoNotOptimize(yx.data());
     benchmark::DoNotOptimize(yy.data());
     benchmark::ClobberMemory();

@@ -37,14 +37,22 @@ void learning_iterations(benchmark::State& state, ControllerKind kind, bool cont
   // Per learning iteration (trial of both axes + update): 201 trials per run, the seconds per
   // trial shown as per_iteration (Google Benchmark prints it with its unit).
   state.counters["samples"] = static_cast<double>(tr.size());
-  state.counters["per_iteration"] =
-      benchmark::Counter(201.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_iteration"] = benchmark::Counter(
+      201.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-void BM_TdilcIteration(benchmark::State& s) { learning_iterations(s, ControllerKind::tdilc, false); }
-void BM_TdilcIterationWithContour(benchmark::State& s) { learning_iterations(s, ControllerKind::tdilc, true); }
-void BM_PdilcIteration(benchmark::State& s) { learning_iterations(s, ControllerKind::pdilc, false); }
-void BM_PdilcIterationWithContour(benchmark::State& s) { learning_iterations(s, ControllerKind::pdilc, true); }
+void BM_TdilcIteration(benchmark::State& s) {
+  learning_iterations(s, ControllerKind::tdilc, false);
+}
+void BM_TdilcIterationWithContour(benchmark::State& s) {
+  learning_iterations(s, ControllerKind::tdilc, true);
+}
+void BM_PdilcIteration(benchmark::State& s) {
+  learning_iterations(s, ControllerKind::pdilc, false);
+}
+void BM_PdilcIterationWithContour(benchmark::State& s) {
+  learning_iterations(s, ControllerKind::pdilc, true);
+}
 
 void BM_Reproduce(benchmark::State& state) {
   const Stage& st = builtin_paper_stage();

@@ -17,7 +17,8 @@ static void BM_TuneTrianglePdilc(benchmark::State& state) {
   req.settings.max_evals = state.range(0);
   LearningSettings probe;
   probe.controller = ControllerKind::pdilc;
-  req.space = ParameterSpace::defaults(st, ControllerKind::pdilc, resolve_learning(st, req.trajectory, probe).step);
+  req.space = ParameterSpace::defaults(st, ControllerKind::pdilc,
+                                       resolve_learning(st, req.trajectory, probe).step);
   double ratio = 0.0;
   long evals = 0;
   for (auto _ : state) {

@@ -37,8 +37,8 @@ struct Calibrated {
   Errors e{};
 };
 
-Calibrated scaled(const Stage& st, bool triangle, double T, double ramp, double dwell, double round_frac,
-                  const paper::RmsRow& target) {
+Calibrated scaled(const Stage& st, bool triangle, double T, double ramp, double dwell,
+                  double round_frac, const paper::RmsRow& target) {
   Calibrated c;
   c.m.dwell_s = dwell;
   c.m.accel_time_s = ramp;
@@ -59,7 +59,8 @@ Calibrated scaled(const Stage& st, bool triangle, double T, double ramp, double 
 }
 
 // Scans move durations, bisects every sign change of the contour gap, and prints each match.
-int calibrate(const Stage& st, bool triangle, double ramp, double dwell, const paper::RmsRow& target) {
+int calibrate(const Stage& st, bool triangle, double ramp, double dwell,
+              const paper::RmsRow& target) {
   const double round_frac = 0.05;
   const auto contour_gap = [&](double T) {
     return scaled(st, triangle, T, ramp, dwell, round_frac, target).e.c - target.contour;
@@ -72,23 +73,30 @@ int calibrate(const Stage& st, bool triangle, double ramp, double dwell, const p
       double lo = prev_T, hi = T;
       for (int i = 0; i < 40; ++i) {
         const double mid = 0.5 * (lo + hi);
-        if ((contour_gap(mid) > 0) == (contour_gap(lo) > 0)) lo = mid;
-        else hi = mid;
+        if ((contour_gap(mid) > 0) == (contour_gap(lo) > 0))
+          lo = mid;
+        else
+          hi = mid;
       }
       const double Tm = 0.5 * (lo + hi);
       const auto c = scaled(st, triangle, Tm, ramp, dwell, round_frac, target);
-      std::printf("%s: move %.4f s: length %.4f µm, height %.4f µm, speed %.4f µm/s, ramp %.3f s, dwell %.3f s\n",
-                  triangle ? "triangle" : "parabola", Tm, c.m.length_um, c.height, c.m.speed_um_s, ramp, dwell);
-      std::printf("  -> RMS x %.3f (paper %.2f), y %.3f (%.2f), contour %.3f (%.2f) µm\n", c.e.x, target.x,
-                  c.e.y, target.y, c.e.c, target.contour);
+      std::printf(
+          "%s: move %.4f s: length %.4f µm, height %.4f µm, speed %.4f µm/s, ramp %.3f s, dwell "
+          "%.3f s\n",
+          triangle ? "triangle" : "parabola", Tm, c.m.length_um, c.height, c.m.speed_um_s, ramp,
+          dwell);
+      std::printf("  -> RMS x %.3f (paper %.2f), y %.3f (%.2f), contour %.3f (%.2f) µm\n", c.e.x,
+                  target.x, c.e.y, target.y, c.e.c, target.contour);
       ++matches;
     }
     prev_T = T, prev_g = g;
   }
   if (matches == 0)
-    std::printf("%s: no move duration in [1, 12] s matches the contour target with ramp %.2f s, dwell %.2f s "
-                "(smallest gap %+.3f µm)\n",
-                triangle ? "triangle" : "parabola", ramp, dwell, prev_g);
+    std::printf(
+        "%s: no move duration in [1, 12] s matches the contour target with ramp %.2f s, dwell %.2f "
+        "s "
+        "(smallest gap %+.3f µm)\n",
+        triangle ? "triangle" : "parabola", ramp, dwell, prev_g);
   return matches;
 }
 
@@ -98,7 +106,10 @@ int main(int argc, char** argv) {
   const Stage& st = builtin_paper_stage();
   if (argc == 4) {  // scenario ramp_s dwell_s
     const bool tri = std::string(argv[1]) == "triangle";
-    return calibrate(st, tri, std::atof(argv[2]), std::atof(argv[3]), tri ? paper::kTriangleSimFb : paper::kParabolaExpFb) > 0 ? 0 : 1;
+    return calibrate(st, tri, std::atof(argv[2]), std::atof(argv[3]),
+                     tri ? paper::kTriangleSimFb : paper::kParabolaExpFb) > 0
+               ? 0
+               : 1;
   }
   // The timing of the built-in scenarios: 0.2 s ramps, 0.1 s of rest at each end.
   calibrate(st, true, 0.2, 0.1, paper::kTriangleSimFb);

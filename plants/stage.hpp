@@ -16,20 +16,20 @@ namespace pdilc {
 // which would make an algebraic loop). tanh regularises the sign function so that the
 // integrator sees a smooth right-hand side.
 struct Friction {
-  double coulomb = 0.0;              // [input units]
-  double viscous = 0.0;              // [input units / (µm/s)]
-  double smoothing_velocity = 1.0;   // [µm/s]
+  double coulomb = 0.0;             // [input units]
+  double viscous = 0.0;             // [input units / (µm/s)]
+  double smoothing_velocity = 1.0;  // [µm/s]
   bool active() const { return coulomb != 0.0 || viscous != 0.0; }
   void validate(const std::string& where) const;
 };
 
 struct AxisModel {
-  TransferFunction plant;        // plant input [input units] -> position [µm]
-  int delay_samples = 0;         // whole-sample input delay: the plant sees u(k - d)
-  std::optional<double> u_limit; // actuator saturation |u| <= u_limit [input units]
+  TransferFunction plant;         // plant input [input units] -> position [µm]
+  int delay_samples = 0;          // whole-sample input delay: the plant sees u(k - d)
+  std::optional<double> u_limit;  // actuator saturation |u| <= u_limit [input units]
   Friction friction;
-  PidGains feedback;             // feedback PID (Table 1, "Feedback PID Gains")
-  PidGains learning;             // PID-type learning gains (Table 1, "Feedforward PDILC Gains")
+  PidGains feedback;  // feedback PID (Table 1, "Feedback PID Gains")
+  PidGains learning;  // PID-type learning gains (Table 1, "Feedforward PDILC Gains")
 
   bool is_linear() const { return !u_limit && !friction.active(); }
   void validate(const std::string& where) const;

@@ -84,7 +84,8 @@ AxisModel axis_from_toml(const TomlTable& t, double ts_s) {
     a.friction.smoothing_velocity = f->number_or("smoothing_velocity", 1.0);
     if (a.friction.coulomb < 0.0) f->fail_at("coulomb", "expected >= 0 [input units]");
     if (a.friction.viscous < 0.0) f->fail_at("viscous", "expected >= 0");
-    if (!(a.friction.smoothing_velocity > 0.0)) f->fail_at("smoothing_velocity", "expected > 0 [µm/s]");
+    if (!(a.friction.smoothing_velocity > 0.0))
+      f->fail_at("smoothing_velocity", "expected > 0 [µm/s]");
   }
   // `offset` and `identified` are informational entries written by `pdilc identify`.
   if (t.has("offset")) (void)t.number("offset");
@@ -118,7 +119,8 @@ Stage parse_stage_toml(const std::string& text, const std::string& name) {
 Stage load_stage_file(const std::string& path) { return stage_from_toml(parse_toml_file(path)); }
 
 const Stage& builtin_paper_stage() {
-  static const Stage stage = parse_stage_toml(builtin_paper_stage_toml(), "plants/paper_stage.toml");
+  static const Stage stage =
+      parse_stage_toml(builtin_paper_stage_toml(), "plants/paper_stage.toml");
   return stage;
 }
 
@@ -150,8 +152,10 @@ std::string axis_to_toml(const AxisModel& a, const std::string& name) {
 std::string stage_to_toml(const Stage& s, const std::string& table) {
   const std::string prefix = table.empty() ? "" : table + ".";
   std::ostringstream os;
-  if (table.empty()) os << "# pdilc stage file (units: position [µm], time [s], plant input [input units])\n";
-  else os << "[" << table << "]\n";
+  if (table.empty())
+    os << "# pdilc stage file (units: position [µm], time [s], plant input [input units])\n";
+  else
+    os << "[" << table << "]\n";
   os << "name = " << quoted(s.name) << "\n";
   os << "description = " << quoted(s.description) << "\n";
   os << "ts_s = " << fmt(s.ts_s) << "\n\n";

@@ -27,13 +27,17 @@ std::complex<double> polyval(const std::vector<double>& c, std::complex<double> 
 void TransferFunction::validate(const std::string& where) const {
   require(!num.empty(), where, ".num: expected at least one coefficient");
   require(den.size() >= 2, where, ".den: expected at least two coefficients (a dynamic plant)");
-  for (size_t i = 0; i < num.size(); ++i) require_finite(num[i], where + ".num[" + std::to_string(i) + "]");
-  for (size_t i = 0; i < den.size(); ++i) require_finite(den[i], where + ".den[" + std::to_string(i) + "]");
-  require(den.front() != 0.0, where, ".den[0] = 0: the leading denominator coefficient must be non-zero");
+  for (size_t i = 0; i < num.size(); ++i)
+    require_finite(num[i], where + ".num[" + std::to_string(i) + "]");
+  for (size_t i = 0; i < den.size(); ++i)
+    require_finite(den[i], where + ".den[" + std::to_string(i) + "]");
+  require(den.front() != 0.0, where,
+          ".den[0] = 0: the leading denominator coefficient must be non-zero");
   const auto n = trimmed(num);
   require(!(n.size() == 1 && n[0] == 0.0), where, ".num: every coefficient is zero");
   require(n.size() <= den.size(), where, ".num has degree ", n.size() - 1,
-          " above the denominator's ", den.size() - 1, ": improper transfer function (expected deg num <= deg den)");
+          " above the denominator's ", den.size() - 1,
+          ": improper transfer function (expected deg num <= deg den)");
 }
 
 std::complex<double> TransferFunction::eval(std::complex<double> s) const {
@@ -83,7 +87,8 @@ ContinuousStateSpace to_state_space(const TransferFunction& tf) {
   for (int j = 0; j < n; ++j) ss.A(n - 1, j) = -a[static_cast<size_t>(n - j)];
   ss.B(n - 1) = 1.0;
   ss.D = b[0];
-  for (int j = 0; j < n; ++j) ss.C(j) = b[static_cast<size_t>(n - j)] - a[static_cast<size_t>(n - j)] * b[0];
+  for (int j = 0; j < n; ++j)
+    ss.C(j) = b[static_cast<size_t>(n - j)] - a[static_cast<size_t>(n - j)] * b[0];
   return ss;
 }
 

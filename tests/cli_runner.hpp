@@ -1,12 +1,13 @@
 #pragma once
 // Runs the built `pdilc` binary for end-to-end tests: exit status, stdout and stderr.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace pdilc::test {
 
@@ -25,9 +26,10 @@ inline std::string slurp(const std::string& path) {
 // `args` is appended to the binary's path as a shell command line (quote what needs it).
 inline CliResult run_cli(const std::string& args) {
   static int counter = 0;
-  const std::string base = std::string(PDILC_BINARY_DIR) + "/cli_test_" + std::to_string(::getpid()) +
-                           "_" + std::to_string(counter++);
-  const std::string cmd = std::string(PDILC_CLI_PATH) + " " + args + " >" + base + ".out 2>" + base + ".err";
+  const std::string base = std::string(PDILC_BINARY_DIR) + "/cli_test_" +
+                           std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const std::string cmd =
+      std::string(PDILC_CLI_PATH) + " " + args + " >" + base + ".out 2>" + base + ".err";
   const int raw = std::system(cmd.c_str());
   CliResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -38,9 +40,11 @@ inline CliResult run_cli(const std::string& args) {
   return r;
 }
 
-// A scratch directory under the build tree, emptied first.
+// A scratch directory under the build tree, unique to this process (ctest -j runs test cases
+// side by side), emptied first.
 inline std::string scratch_dir(const std::string& name) {
-  const std::string dir = std::string(PDILC_BINARY_DIR) + "/test_scratch/" + name;
+  const std::string dir =
+      std::string(PDILC_BINARY_DIR) + "/test_scratch/" + name + "_" + std::to_string(::getpid());
   std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
   return dir;
 }

@@ -12,13 +12,18 @@
 namespace pdilc {
 
 void TuneSettings::validate() const {
-  require(controller != ControllerKind::fb, "tune: --controller fb has nothing to learn: expected tdilc or pdilc");
+  require(controller != ControllerKind::fb,
+          "tune: --controller fb has nothing to learn: expected tdilc or pdilc");
   require(iterations >= 1, "--iterations ", iterations, ": expected >= 1");
-  require(std::isfinite(weight_axes) && weight_axes >= 0.0, "--weight-axes ", weight_axes, ": expected >= 0");
-  require(std::isfinite(weight_speed) && weight_speed >= 0.0, "--weight-speed ", weight_speed, ": expected >= 0");
-  require(std::isfinite(ms_max) && ms_max > 1.0, "--ms-max ", ms_max, ": expected > 1 (|S| >= 1 somewhere for any loop)");
+  require(std::isfinite(weight_axes) && weight_axes >= 0.0, "--weight-axes ", weight_axes,
+          ": expected >= 0");
+  require(std::isfinite(weight_speed) && weight_speed >= 0.0, "--weight-speed ", weight_speed,
+          ": expected >= 0");
+  require(std::isfinite(ms_max) && ms_max > 1.0, "--ms-max ", ms_max,
+          ": expected > 1 (|S| >= 1 somewhere for any loop)");
   for (double m : {rho_margin, monotonic_margin, u_margin})
-    require(std::isfinite(m) && m >= 0.0 && m < 1.0, "constraint margin ", m, ": expected 0 <= margin < 1");
+    require(std::isfinite(m) && m >= 0.0 && m < 1.0, "constraint margin ", m,
+            ": expected 0 <= margin < 1");
   require(!architectures.empty(), "--architectures: expected at least one of parallel, serial");
   require(!leads.empty(), "--leads: expected at least one lead");
   for (int m : leads) require(m >= 1, "--leads: lead ", m, ": expected >= 1");
@@ -26,19 +31,27 @@ void TuneSettings::validate() const {
   require(global_points >= 1, "--global-points ", global_points, ": expected >= 1");
   require(local_starts >= 0, "--local-starts ", local_starts, ": expected >= 0");
   require(max_evals >= 1, "--max-evals ", max_evals, ": expected >= 1");
-  require(std::isfinite(max_time_s) && max_time_s > 0.0, "--max-time ", max_time_s, ": expected > 0 [s]");
+  require(std::isfinite(max_time_s) && max_time_s > 0.0, "--max-time ", max_time_s,
+          ": expected > 0 [s]");
   require(threads >= 1 && threads <= 64, "--threads ", threads, ": expected 1..64");
-  require(u_max == "auto" || u_max == "none" || std::strtod(u_max.c_str(), nullptr) > 0.0, "--u-max ", u_max,
-          ": expected auto, none or a bound > 0 [input units]");
-  require(std::isfinite(u_auto_factor) && u_auto_factor > 0.0, "--u-auto-factor ", u_auto_factor, ": expected > 0");
+  require(u_max == "auto" || u_max == "none" || std::strtod(u_max.c_str(), nullptr) > 0.0,
+          "--u-max ", u_max, ": expected auto, none or a bound > 0 [input units]");
+  require(std::isfinite(u_auto_factor) && u_auto_factor > 0.0, "--u-auto-factor ", u_auto_factor,
+          ": expected > 0");
   require(robust_plants >= 1, "--robust-plants ", robust_plants, ": expected >= 1");
-  require(std::isfinite(robust_sigma) && robust_sigma > 0.0, "--robust-sigma ", robust_sigma, ": expected > 0");
+  require(std::isfinite(robust_sigma) && robust_sigma > 0.0, "--robust-sigma ", robust_sigma,
+          ": expected > 0");
 }
 
 std::vector<std::string> ConstraintValues::names() {
-  return {"x feedback stable, Ms <= max", "y feedback stable, Ms <= max", "x rho < 1 (eq. (23))",
-          "y rho < 1 (eq. (23))", "x monotonic convergence",      "y monotonic convergence",
-          "x control effort within its bound", "y control effort within its bound"};
+  return {"x feedback stable, Ms <= max",
+          "y feedback stable, Ms <= max",
+          "x rho < 1 (eq. (23))",
+          "y rho < 1 (eq. (23))",
+          "x monotonic convergence",
+          "y monotonic convergence",
+          "x control effort within its bound",
+          "y control effort within its bound"};
 }
 
 bool ConstraintValues::feasible() const {
@@ -72,7 +85,8 @@ bool Evaluation::better_than(const Evaluation& o) const {
   return objective < o.objective;
 }
 
-Evaluator::Evaluator(std::vector<Stage> plants, const Trajectory& trajectory, const TuneSettings& settings)
+Evaluator::Evaluator(std::vector<Stage> plants, const Trajectory& trajectory,
+                     const TuneSettings& settings)
     : plants_(std::move(plants)), trajectory_(trajectory), settings_(settings) {
   settings.validate();
   require(!plants_.empty(), "tune: no plant to evaluate");
@@ -169,7 +183,8 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       double mono = std::isfinite(conv.norm2) ? conv.norm2 * (1.0 + conv.norm2_rel_accuracy) : 10.0;
       const double rho_value = triangular ? conv.spectral_radius : mono;
       const double rho = std::isfinite(rho_value) ? rho_value : 10.0;
-      if (conv.toeplitz && conv.freq_valid && std::isfinite(conv.freq_sup)) mono = std::min(mono, conv.freq_sup);
+      if (conv.toeplitz && conv.freq_valid && std::isfinite(conv.freq_sup))
+        mono = std::min(mono, conv.freq_sup);
       k.rho[a] = std::max(k.rho[a], rho);
       k.norm2[a] = std::max(k.norm2[a], conv.norm2);
       k.freq_sup[a] = std::max(k.freq_sup[a], conv.freq_valid ? conv.freq_sup : 0.0);
@@ -204,7 +219,8 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       double peak = 0.0;
       for (double u : (a == 0 ? run.last.x.u : run.last.y.u)) peak = std::max(peak, std::abs(u));
       k.u_peak[a] = std::max(k.u_peak[a], peak);
-      if (S.u_bound[a] > 0.0) k.g[6 + a] = std::max(k.g[6 + a], peak / S.u_bound[a] - (1.0 - S.u_margin));
+      if (S.u_bound[a] > 0.0)
+        k.g[6 + a] = std::max(k.g[6 + a], peak / S.u_bound[a] - (1.0 - S.u_margin));
     }
   }
   ev.objective = all_stable ? worst_objective : penalty_;

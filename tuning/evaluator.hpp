@@ -18,25 +18,25 @@ namespace pdilc {
 struct ConstraintValues {
   bool stable[2] = {false, false};
   double pole_radius[2] = {0, 0};
-  double ms[2] = {0, 0};           // sensitivity peaks
-  double rho[2] = {0, 0};          // spectral radii (eq. (23))
-  double monotonic[2] = {0, 0};    // sigma, or min(sigma, freq_sup) where G is Toeplitz
+  double ms[2] = {0, 0};         // sensitivity peaks
+  double rho[2] = {0, 0};        // spectral radii (eq. (23))
+  double monotonic[2] = {0, 0};  // sigma, or min(sigma, freq_sup) where G is Toeplitz
   double norm2[2] = {0, 0}, freq_sup[2] = {0, 0};
-  double u_peak[2] = {0, 0};       // max |u| over the last trial [input units]
+  double u_peak[2] = {0, 0};  // max |u| over the last trial [input units]
   // g_i <= 0 for every i means feasible; names() labels them.
   std::vector<double> g;
   static std::vector<std::string> names();
   bool feasible() const;
-  double violation() const;        // sum of positive parts
-  std::string worst() const;       // "y monotonic convergence: 1.0003 > 0.99"
+  double violation() const;   // sum of positive parts
+  std::string worst() const;  // "y monotonic convergence: 1.0003 > 0.99"
 };
 
 struct Evaluation {
   TuneCandidate candidate;
-  double objective = 0.0;          // finite always
+  double objective = 0.0;  // finite always
   ConstraintValues constraints;
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;  // after J iterations [µm]
-  bool simulated = false;          // false: rejected before simulation (unstable loop)
+  bool simulated = false;  // false: rejected before simulation (unstable loop)
   bool diverged = false;
   double seconds = 0.0;
   bool feasible() const { return constraints.feasible(); }
@@ -61,7 +61,7 @@ class Evaluator {
   std::vector<AxisLoop> loops_[2];  // per plant, the linear loop with the stage's gains
   Trajectory trajectory_;
   TuneSettings settings_;
-  double penalty_ = 1e4;            // [µm]: larger than any objective a stable run gives
+  double penalty_ = 1e4;  // [µm]: larger than any objective a stable run gives
 };
 
 }  // namespace pdilc

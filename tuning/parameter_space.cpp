@@ -9,9 +9,9 @@
 namespace pdilc {
 namespace {
 
-const char* kNames[] = {"fb.x.kp",    "fb.x.ki",    "fb.x.kd",    "fb.y.kp",    "fb.y.ki",    "fb.y.kd",
-                        "learn.x.kp", "learn.x.ki", "learn.x.kd", "learn.y.kp", "learn.y.ki", "learn.y.kd",
-                        "q.forget",   "q.cutoff_hz", "dx"};
+const char* kNames[] = {"fb.x.kp",    "fb.x.ki",    "fb.x.kd",    "fb.y.kp",     "fb.y.ki",
+                        "fb.y.kd",    "learn.x.kp", "learn.x.ki", "learn.x.kd",  "learn.y.kp",
+                        "learn.y.ki", "learn.y.kd", "q.forget",   "q.cutoff_hz", "dx"};
 
 double parse_number(const std::string& text, const std::string& option) {
   char* end = nullptr;
@@ -38,9 +38,12 @@ double candidate_value(const TuneCandidate& c, const std::string& name) {
 }
 
 void set_candidate_value(TuneCandidate& c, const std::string& name, double v) {
-  if (name == "q.forget") c.q_forgetting = v;
-  else if (name == "q.cutoff_hz") c.q_cutoff_hz = v;
-  else if (name == "dx") c.dx_um = v > 0.0 ? std::optional<double>(v) : std::nullopt;
+  if (name == "q.forget")
+    c.q_forgetting = v;
+  else if (name == "q.cutoff_hz")
+    c.q_cutoff_hz = v;
+  else if (name == "dx")
+    c.dx_um = v > 0.0 ? std::optional<double>(v) : std::nullopt;
   else {
     PidGains& g = gains_of(c, name);
     const std::string term = name.substr(name.rfind('.') + 1);
@@ -48,7 +51,8 @@ void set_candidate_value(TuneCandidate& c, const std::string& name, double v) {
   }
 }
 
-ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind controller, double step) {
+ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind controller,
+                                        double step) {
   ParameterSpace s;
   for (const char* n : kNames) s.params_.push_back({n});
   for (int a = 0; a < 2; ++a) {
@@ -88,7 +92,8 @@ void ParameterSpace::set_free(const std::string& name, double lower, double uppe
   require(std::isfinite(lower) && std::isfinite(upper), "--free ", name, ": bounds must be finite");
   require(lower <= upper, "--free ", name, "=", lower, ":", upper, ": lower bound > upper bound");
   if (scale == Scale::log)
-    require(lower > 0.0, "--free ", name, "=", lower, ":", upper, ":log: a log scale needs bounds > 0");
+    require(lower > 0.0, "--free ", name, "=", lower, ":", upper,
+            ":log: a log scale needs bounds > 0");
   p.free = true, p.lower = lower, p.upper = upper, p.scale = scale;
   p.value = scale == Scale::log ? std::sqrt(lower * upper) : 0.5 * (lower + upper);
 }
@@ -101,7 +106,8 @@ void ParameterSpace::set_fixed(const std::string& name, double value) {
 
 void ParameterSpace::apply(const std::string& a, const std::string& option) {
   const auto eq = a.find('=');
-  require(eq != std::string::npos && eq > 0, option, " ", a, ": expected NAME=LO:HI[:log] or NAME=VALUE");
+  require(eq != std::string::npos && eq > 0, option, " ", a,
+          ": expected NAME=LO:HI[:log] or NAME=VALUE");
   const std::string name = a.substr(0, eq), rest = a.substr(eq + 1);
   find(name, option);
   std::vector<std::string> parts;
@@ -111,7 +117,8 @@ void ParameterSpace::apply(const std::string& a, const std::string& option) {
   if (parts.size() == 1) {
     set_fixed(name, parse_number(parts[0], option + " " + a));
   } else if (parts.size() == 2 || (parts.size() == 3 && (parts[2] == "log" || parts[2] == "lin"))) {
-    const double lo = parse_number(parts[0], option + " " + a), hi = parse_number(parts[1], option + " " + a);
+    const double lo = parse_number(parts[0], option + " " + a),
+                 hi = parse_number(parts[1], option + " " + a);
     require(lo <= hi, option, " ", a, ": lower bound ", lo, " > upper bound ", hi);
     set_free(name, lo, hi, parts.size() == 3 && parts[2] == "log" ? Scale::log : Scale::linear);
   } else {
@@ -132,15 +139,18 @@ std::vector<std::string> ParameterSpace::free_names() const {
   return v;
 }
 
-TuneCandidate ParameterSpace::decode(const std::vector<double>& unit, const TuneCandidate& base) const {
-  require(unit.size() == dimension(), "decode: expected ", dimension(), " coordinates, got ", unit.size());
+TuneCandidate ParameterSpace::decode(const std::vector<double>& unit,
+                                     const TuneCandidate& base) const {
+  require(unit.size() == dimension(), "decode: expected ", dimension(), " coordinates, got ",
+          unit.size());
   TuneCandidate c = base;
   std::size_t i = 0;
   for (const auto& p : params_) {
     double v = p.value;
     if (p.free) {
       const double u = std::min(1.0, std::max(0.0, unit[i++]));  // NLopt's COBYLA may step outside
-      v = p.scale == Scale::log ? p.lower * std::pow(p.upper / p.lower, u) : p.lower + u * (p.upper - p.lower);
+      v = p.scale == Scale::log ? p.lower * std::pow(p.upper / p.lower, u)
+                                : p.lower + u * (p.upper - p.lower);
     }
     set_candidate_value(c, p.name, v);
   }
@@ -154,8 +164,10 @@ std::vector<double> ParameterSpace::encode(const TuneCandidate& c) const {
     const double v = candidate_value(c, p.name);
     double x = 0.5;
     if (p.upper > p.lower) {
-      if (p.scale == Scale::log) x = v > 0.0 ? std::log(v / p.lower) / std::log(p.upper / p.lower) : 0.0;
-      else x = (v - p.lower) / (p.upper - p.lower);
+      if (p.scale == Scale::log)
+        x = v > 0.0 ? std::log(v / p.lower) / std::log(p.upper / p.lower) : 0.0;
+      else
+        x = (v - p.lower) / (p.upper - p.lower);
     }
     u.push_back(std::min(1.0, std::max(0.0, x)));
   }
@@ -167,8 +179,11 @@ std::string ParameterSpace::describe() const {
   os.precision(6);
   for (const auto& p : params_) {
     os << "  " << p.name << ": ";
-    if (p.free) os << "free in [" << p.lower << ", " << p.upper << "]" << (p.scale == Scale::log ? " (log)" : "");
-    else os << "fixed at " << p.value;
+    if (p.free)
+      os << "free in [" << p.lower << ", " << p.upper << "]"
+         << (p.scale == Scale::log ? " (log)" : "");
+    else
+      os << "fixed at " << p.value;
     os << "\n";
   }
   return os.str();

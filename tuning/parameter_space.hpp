@@ -23,7 +23,7 @@ struct ParameterDef {
   bool free = false;
   double lower = 0.0, upper = 0.0;  // bounds when free
   Scale scale = Scale::linear;
-  double value = 0.0;               // value when fixed
+  double value = 0.0;  // value when fixed
 };
 
 class ParameterSpace {
@@ -40,7 +40,7 @@ class ParameterSpace {
   void set_free(const std::string& name, double lower, double upper, Scale scale);
   void set_fixed(const std::string& name, double value);
 
-  std::size_t dimension() const;                 // number of free parameters
+  std::size_t dimension() const;  // number of free parameters
   std::vector<std::string> free_names() const;
   const std::vector<ParameterDef>& parameters() const { return params_; }
   const ParameterDef& get(const std::string& name) const;

@@ -16,10 +16,14 @@ namespace pdilc {
 
 const char* to_string(TuneTermination t) {
   switch (t) {
-    case TuneTermination::completed: return "completed";
-    case TuneTermination::max_evals: return "evaluation budget reached";
-    case TuneTermination::max_time: return "time budget reached";
-    case TuneTermination::interrupted: return "interrupted";
+    case TuneTermination::completed:
+      return "completed";
+    case TuneTermination::max_evals:
+      return "evaluation budget reached";
+    case TuneTermination::max_time:
+      return "time budget reached";
+    case TuneTermination::interrupted:
+      return "interrupted";
   }
   return "?";
 }
@@ -27,16 +31,18 @@ const char* to_string(TuneTermination t) {
 std::string SearchResult::summary() const {
   std::ostringstream os;
   os.precision(4);
-  os << to_string(termination) << " after " << evaluations << " evaluations (" << feasible_evaluations
-     << " feasible) in " << seconds << " s; best " << (found_feasible ? "feasible" : "INFEASIBLE")
-     << " objective " << best.objective << " µm";
+  os << to_string(termination) << " after " << evaluations << " evaluations ("
+     << feasible_evaluations << " feasible) in " << seconds << " s; best "
+     << (found_feasible ? "feasible" : "INFEASIBLE") << " objective " << best.objective << " µm";
   if (!message.empty()) os << "; " << message;
   return os.str();
 }
 
 std::vector<std::vector<double>> halton_points(std::size_t count, std::size_t dim, unsigned seed) {
-  static const unsigned primes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89};
-  require(dim <= sizeof primes / sizeof primes[0], "halton_points: at most 24 dimensions, got ", dim);
+  static const unsigned primes[] = {2,  3,  5,  7,  11, 13, 17, 19, 23, 29, 31, 37,
+                                    41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89};
+  require(dim <= sizeof primes / sizeof primes[0], "halton_points: at most 24 dimensions, got ",
+          dim);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::vector<double> shift(dim);
@@ -67,8 +73,8 @@ struct Combo {
 
 class Search {
  public:
-  Search(const Evaluator& ev, const ParameterSpace& space, const TuneCandidate& base, const std::atomic<bool>* stop,
-         const std::function<void(const SearchStatus&)>& progress)
+  Search(const Evaluator& ev, const ParameterSpace& space, const TuneCandidate& base,
+         const std::atomic<bool>* stop, const std::function<void(const SearchStatus&)>& progress)
       : ev_(ev), space_(space), base_(base), stop_(stop), progress_(progress), S_(ev.settings()) {
     start_ = Clock::now();
     for (Architecture a : S_.architectures)
@@ -78,8 +84,10 @@ class Search {
   SearchResult run() {
     const std::size_t dim = space_.dimension();
     // Budget: the global stage takes at most half of the evaluations when local starts follow.
-    const long global_budget = S_.local_starts > 0 ? std::max<long>(1, S_.max_evals / 2) : S_.max_evals;
-    const long per_combo = std::max<long>(1, std::min<long>(S_.global_points, global_budget / static_cast<long>(combos_.size())));
+    const long global_budget =
+        S_.local_starts > 0 ? std::max<long>(1, S_.max_evals / 2) : S_.max_evals;
+    const long per_combo = std::max<long>(
+        1, std::min<long>(S_.global_points, global_budget / static_cast<long>(combos_.size())));
     std::vector<std::pair<std::size_t, std::vector<double>>> jobs;  // (combo, unit point)
     const auto pts = halton_points(static_cast<std::size_t>(per_combo), dim, S_.seed);
     for (std::size_t c = 0; c < combos_.size(); ++c) {
@@ -98,20 +106,25 @@ class Search {
     std::vector<std::size_t> order;
     for (std::size_t i = 0; i < jobs.size(); ++i)
       if (done[i]) order.push_back(i);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return results[a].better_than(results[b]); });
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return results[a].better_than(results[b]);
+    });
     std::vector<std::size_t> starts;
     for (std::size_t i : order) {
       if (static_cast<int>(starts.size()) >= S_.local_starts) break;
       bool distinct = true;
       for (std::size_t s : starts)
-        if (jobs[s].first == jobs[i].first && distance(jobs[s].second, jobs[i].second) < 0.05) distinct = false;
+        if (jobs[s].first == jobs[i].first && distance(jobs[s].second, jobs[i].second) < 0.05)
+          distinct = false;
       if (distinct) starts.push_back(i);
     }
     if (!starts.empty() && dim > 0 && budget_left()) {
       phase_ = "local";
       const long remaining = S_.max_evals - evaluations_.load();
       const long per_start = std::max<long>(1, remaining / static_cast<long>(starts.size()));
-      parallel(starts.size(), [&](std::size_t k) { local(jobs[starts[k]].first, jobs[starts[k]].second, per_start); });
+      parallel(starts.size(), [&](std::size_t k) {
+        local(jobs[starts[k]].first, jobs[starts[k]].second, per_start);
+      });
     }
     return finish();
   }
@@ -133,9 +146,12 @@ class Search {
 
   bool budget_left() {
     TuneTermination t = TuneTermination::completed;
-    if (stop_ && stop_->load()) t = TuneTermination::interrupted;
-    else if (elapsed() >= S_.max_time_s) t = TuneTermination::max_time;
-    else if (evaluations_.load() >= S_.max_evals) t = TuneTermination::max_evals;
+    if (stop_ && stop_->load())
+      t = TuneTermination::interrupted;
+    else if (elapsed() >= S_.max_time_s)
+      t = TuneTermination::max_time;
+    else if (evaluations_.load() >= S_.max_evals)
+      t = TuneTermination::max_evals;
     if (t == TuneTermination::completed) return true;
     int expected = 0;
     stop_reason_.compare_exchange_strong(expected, static_cast<int>(t));
@@ -169,12 +185,15 @@ class Search {
     }
     ++evaluations_;
     std::lock_guard<std::mutex> lock(m_);
-    if (e.feasible()) ++feasible_;
-    else if (!e.constraints.g.empty()) ++violated_[e.constraints.worst().substr(0, e.constraints.worst().find(" ("))];
+    if (e.feasible())
+      ++feasible_;
+    else if (!e.constraints.g.empty())
+      ++violated_[e.constraints.worst().substr(0, e.constraints.worst().find(" ("))];
     if (!have_best_ || e.better_than(best_)) best_ = e, have_best_ = true;
     if (progress_ && elapsed() - last_progress_ > 0.25) {
       last_progress_ = elapsed();
-      progress_({evaluations_.load(), elapsed(), S_.max_time_s, best_.objective, best_.feasible(), phase_});
+      progress_({evaluations_.load(), elapsed(), S_.max_time_s, best_.objective, best_.feasible(),
+                 phase_});
     }
     return e;
   }
@@ -220,7 +239,8 @@ class Search {
         [](unsigned m, double* result, unsigned, const double* p, double*, void* data) {
           auto* c = static_cast<Ctx*>(data);
           const Evaluation& e = (*c->at)(p);
-          for (unsigned i = 0; i < m; ++i) result[i] = i < e.constraints.g.size() ? e.constraints.g[i] : 0.0;
+          for (unsigned i = 0; i < m; ++i)
+            result[i] = i < e.constraints.g.size() ? e.constraints.g[i] : 0.0;
         },
         &ctx, std::vector<double>(8, 1e-9));
     double f = 0.0;
@@ -272,8 +292,9 @@ class Search {
 
 }  // namespace
 
-SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space, const TuneCandidate& base,
-                        const std::atomic<bool>* stop, const std::function<void(const SearchStatus&)>& progress) {
+SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space,
+                        const TuneCandidate& base, const std::atomic<bool>* stop,
+                        const std::function<void(const SearchStatus&)>& progress) {
   return Search(evaluator, space, base, stop, progress).run();
 }
 

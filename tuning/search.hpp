@@ -40,11 +40,12 @@ struct SearchResult {
 };
 
 // Halton points (bases: the first primes) with a Cranley-Patterson shift drawn from `seed`.
-std::vector<std::vector<double>> halton_points(std::size_t count, std::size_t dimension, unsigned seed);
+std::vector<std::vector<double>> halton_points(std::size_t count, std::size_t dimension,
+                                               unsigned seed);
 
 // `stop` is polled: setting it (Ctrl-C) ends the search with the best point so far.
-SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space, const TuneCandidate& base,
-                        const std::atomic<bool>* stop = nullptr,
+SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space,
+                        const TuneCandidate& base, const std::atomic<bool>* stop = nullptr,
                         const std::function<void(const SearchStatus&)>& progress = {});
 
 }  // namespace pdilc

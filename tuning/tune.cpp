@@ -8,10 +8,10 @@
 #include <sstream>
 
 #include "pdilc/atomic_file.hpp"
-#include "pdilc/text_format.hpp"
 #include "pdilc/gnuplot.hpp"
 #include "pdilc/json_util.hpp"
 #include "pdilc/sensitivity.hpp"
+#include "pdilc/text_format.hpp"
 
 namespace pdilc {
 
@@ -27,7 +27,8 @@ TuneCandidate baseline_candidate(const Stage& stage) {
 }
 
 std::vector<Stage> perturbed_stages(const Stage& stage, const std::vector<double> std_num[2],
-                                    const std::vector<double> std_den[2], int count, double sigma, unsigned seed) {
+                                    const std::vector<double> std_den[2], int count, double sigma,
+                                    unsigned seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   std::vector<Stage> out;
@@ -37,8 +38,10 @@ std::vector<Stage> perturbed_stages(const Stage& stage, const std::vector<double
       AxisModel& ax = s.axis(a);
       for (int attempt = 0; attempt < 100; ++attempt) {
         TransferFunction tf = stage.axis(a).plant;
-        for (std::size_t k = 0; k < tf.num.size() && k < std_num[a].size(); ++k) tf.num[k] += sigma * std_num[a][k] * uni(rng);
-        for (std::size_t k = 0; k < tf.den.size() && k < std_den[a].size(); ++k) tf.den[k] += sigma * std_den[a][k] * uni(rng);
+        for (std::size_t k = 0; k < tf.num.size() && k < std_num[a].size(); ++k)
+          tf.num[k] += sigma * std_num[a][k] * uni(rng);
+        for (std::size_t k = 0; k < tf.den.size() && k < std_den[a].size(); ++k)
+          tf.den[k] += sigma * std_den[a][k] * uni(rng);
         if (tf.den.front() != 0.0 && tf.is_stable()) {
           ax.plant = tf;
           break;
@@ -53,10 +56,14 @@ std::vector<Stage> perturbed_stages(const Stage& stage, const std::vector<double
 std::string TuneOutcome::summary() const {
   std::ostringstream os;
   os.precision(4);
-  os << "tuned contour RMS " << tuned_run.final_record().rms_contour << " µm against " << baseline_run.final_record().rms_contour
-     << " µm with the paper's gains (" << format_number("%.3f", tuned_run.final_record().rms_contour / baseline_run.final_record().rms_contour)
-     << "x); " << (certified_monotonic ? "monotonic convergence certified" : "monotonic convergence NOT certified") << "; "
-     << search.summary();
+  os << "tuned contour RMS " << tuned_run.final_record().rms_contour << " µm against "
+     << baseline_run.final_record().rms_contour << " µm with the paper's gains ("
+     << format_number(
+            "%.3f", tuned_run.final_record().rms_contour / baseline_run.final_record().rms_contour)
+     << "x); "
+     << (certified_monotonic ? "monotonic convergence certified"
+                             : "monotonic convergence NOT certified")
+     << "; " << search.summary();
   return os.str();
 }
 
@@ -66,7 +73,8 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   req.settings.validate();
   std::vector<Stage> plants{req.stage};
   if (req.settings.robust) {
-    require(!req.perturbed.empty(), "--robust: no perturbed plants (it needs identified axes with standard deviations: "
+    require(!req.perturbed.empty(),
+            "--robust: no perturbed plants (it needs identified axes with standard deviations: "
             "--axis-x/--axis-y files from `pdilc identify`)");
     plants.insert(plants.end(), req.perturbed.begin(), req.perturbed.end());
   }
@@ -82,23 +90,29 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   }
   for (int a = 0; a < 2; ++a) {
     const auto& lim = req.stage.axis(a).u_limit;
-    if (settings.u_max == "none") settings.u_bound[a] = 0.0;
-    else if (settings.u_max != "auto") settings.u_bound[a] = std::strtod(settings.u_max.c_str(), nullptr);
-    else if (lim) settings.u_bound[a] = *lim;
-    else settings.u_bound[a] = settings.u_auto_factor * o.baseline.constraints.u_peak[a];
+    if (settings.u_max == "none")
+      settings.u_bound[a] = 0.0;
+    else if (settings.u_max != "auto")
+      settings.u_bound[a] = std::strtod(settings.u_max.c_str(), nullptr);
+    else if (lim)
+      settings.u_bound[a] = *lim;
+    else
+      settings.u_bound[a] = settings.u_auto_factor * o.baseline.constraints.u_peak[a];
   }
   const Evaluator ev(plants, req.trajectory, settings);
   o.settings = settings;
   o.baseline = ev.evaluate(base);
   require(o.baseline.seconds < req.settings.max_time_s, "--max-time ", req.settings.max_time_s,
-          " s is shorter than one evaluation (", format_number("%.3f", o.baseline.seconds), " s for the paper's gains)");
+          " s is shorter than one evaluation (", format_number("%.3f", o.baseline.seconds),
+          " s for the paper's gains)");
   o.baseline_run = ev.run(base, &o.baseline_setup);
   // Search from the baseline's feedback gains within the free space.
   TuneCandidate start = base;
   start.q_order = req.settings.q_order;
   o.search = run_search(ev, req.space, start, stop, progress);
   if (!o.search.found_feasible)
-    fail("tune: none of the ", o.search.evaluations, " evaluated points is feasible; the constraint violated most often: ",
+    fail("tune: none of the ", o.search.evaluations,
+         " evaluated points is feasible; the constraint violated most often: ",
          o.search.most_violated.empty() ? std::string("?") : o.search.most_violated,
          "; the least infeasible point violates ", o.search.best.constraints.worst(),
          ". Relax that constraint's margin or widen the bounds (--free)");
@@ -115,15 +129,17 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   }
   o.certificate = analyze_convergence(loops[0], loops[1], o.tuned_setup, req.trajectory.size());
   o.certified_monotonic = o.certificate.monotonic();
-  o.config = make_tuned_config(tuned_stage, req.trajectory, ev.learning_settings(best), o.tuned_setup, o.tuned_run);
+  o.config = make_tuned_config(tuned_stage, req.trajectory, ev.learning_settings(best),
+                               o.tuned_setup, o.tuned_run);
   o.config.baseline_rms_contour = o.baseline_run.final_record().rms_contour;
   for (int a = 0; a < 2; ++a) {
     const auto& c = o.certificate.axes[a];
     o.config.certificate[a] = {c.spectral_radius, c.norm2, c.freq_valid ? c.freq_sup : 0.0};
   }
   std::ostringstream notes;
-  notes << "pdilc tune, seed " << req.settings.seed << ", " << o.search.evaluations << " evaluations, "
-        << to_string(o.search.termination) << "; " << (o.certified_monotonic ? "monotonic convergence certified" : "NOT certified monotonic");
+  notes << "pdilc tune, seed " << req.settings.seed << ", " << o.search.evaluations
+        << " evaluations, " << to_string(o.search.termination) << "; "
+        << (o.certified_monotonic ? "monotonic convergence certified" : "NOT certified monotonic");
   o.config.notes = notes.str();
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;
@@ -133,15 +149,20 @@ std::string format_tune_table(const TuneOutcome& o) {
   std::ostringstream os;
   const auto row = [&](const char* name, const LearningRun& r) {
     const auto& fr = r.final_record();
-    os << "| " << name << " | " << format_number("%.3f", fr.rms_x) << " | " << format_number("%.3f", fr.rms_y) << " | " << format_number("%.3f", fr.rms_contour)
-       << " | " << r.iterations_to_converge() << (r.status == RunStatus::completed ? "" : " (diverged)") << " |\n";
+    os << "| " << name << " | " << format_number("%.3f", fr.rms_x) << " | "
+       << format_number("%.3f", fr.rms_y) << " | " << format_number("%.3f", fr.rms_contour) << " | "
+       << r.iterations_to_converge() << (r.status == RunStatus::completed ? "" : " (diverged)")
+       << " |\n";
   };
-  os << "| gains (" << o.tuned_run.final_record().iteration << " iterations) | RMS x [µm] | RMS y [µm] | RMS contour [µm] | iterations to 5% |\n"
+  os << "| gains (" << o.tuned_run.final_record().iteration
+     << " iterations) | RMS x [µm] | RMS y [µm] | RMS contour [µm] | iterations to 5% |\n"
      << "|---|---|---|---|---|\n";
   row("paper (Table 1; parallel, Q = none, m = 1)", o.baseline_run);
   row("tuned", o.tuned_run);
   os << "\ntuned / paper contour RMS: "
-     << format_number("%.3f", o.tuned_run.final_record().rms_contour / o.baseline_run.final_record().rms_contour) << "\n";
+     << format_number("%.3f", o.tuned_run.final_record().rms_contour /
+                                  o.baseline_run.final_record().rms_contour)
+     << "\n";
   return os.str();
 }
 
@@ -164,12 +185,13 @@ nlohmann::json tune_to_json(const TuneOutcome& o) {
   tuned["rms_y"] = o.tuned_run.final_record().rms_y;
   tuned["rms_contour"] = o.tuned_run.final_record().rms_contour;
   tuned["iterations_to_converge"] = o.tuned_run.iterations_to_converge();
-  tuned["gains"] = {{"feedback", {{"x", gains_json(c.feedback[0])}, {"y", gains_json(c.feedback[1])}}},
-                    {"learning", {{"x", gains_json(c.learning[0])}, {"y", gains_json(c.learning[1])}}},
-                    {"architecture", to_string(c.architecture)},
-                    {"lead", c.lead},
-                    {"q", c.q_spec().to_string()},
-                    {"dx_um", o.tuned_setup.controller == ControllerKind::pdilc ? o.tuned_setup.step : 0.0}};
+  tuned["gains"] = {
+      {"feedback", {{"x", gains_json(c.feedback[0])}, {"y", gains_json(c.feedback[1])}}},
+      {"learning", {{"x", gains_json(c.learning[0])}, {"y", gains_json(c.learning[1])}}},
+      {"architecture", to_string(c.architecture)},
+      {"lead", c.lead},
+      {"q", c.q_spec().to_string()},
+      {"dx_um", o.tuned_setup.controller == ControllerKind::pdilc ? o.tuned_setup.step : 0.0}};
   for (int a = 0; a < 2; ++a) {
     const std::string ax = Stage::axis_name(a);
     const auto& cert = o.certificate.axes[a];
@@ -194,7 +216,8 @@ nlohmann::json tune_to_json(const TuneOutcome& o) {
   return j;
 }
 
-std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o, const std::string& dir) {
+std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o,
+                              const std::string& dir) {
   make_directories(dir);
   const TuneCandidate& c = o.search.best.candidate;
   const ConstraintValues& k = o.search.best.constraints;
@@ -203,19 +226,30 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o, cons
      << to_string(req.settings.controller) << ", objective: RMS exact contour error after "
      << req.settings.iterations << " iterations";
   if (req.settings.weight_axes > 0) md << " + " << req.settings.weight_axes << " (RMS x + RMS y)";
-  if (req.settings.weight_speed > 0) md << " + " << req.settings.weight_speed << " mean RMS contour over the iterations";
-  md << ".\n\n" << format_tune_table(o) << "\n## Tuned settings\n\n" << c.describe() << "\n\n"
-     << "## Constraints at the tuned point\n\n| axis | Ms (<= " << req.settings.ms_max << ") | rho (eq. (23)) | sigma | sup |Q(1-LH)| | max |u| | bound on max |u| |\n|---|---|---|---|---|---|---|\n";
+  if (req.settings.weight_speed > 0)
+    md << " + " << req.settings.weight_speed << " mean RMS contour over the iterations";
+  md << ".\n\n"
+     << format_tune_table(o) << "\n## Tuned settings\n\n"
+     << c.describe() << "\n\n"
+     << "## Constraints at the tuned point\n\n| axis | Ms (<= " << req.settings.ms_max
+     << ") | rho (eq. (23)) | sigma | sup |Q(1-LH)| | max |u| | bound on max |u| "
+        "|\n|---|---|---|---|---|---|---|\n";
   for (int a = 0; a < 2; ++a) {
     const auto& cert = o.certificate.axes[a];
-    md << "| " << Stage::axis_name(a) << " | " << format_number("%.3f", k.ms[a]) << " | " << format_number("%.6f", cert.spectral_radius) << " | "
-       << format_number("%.6f", cert.norm2) << " | " << (cert.freq_valid ? format_number("%.6f", cert.freq_sup) : std::string("-")) << " | "
-       << format_number("%.3f", k.u_peak[a]) << " | "
-       << (o.settings.u_bound[a] > 0.0 ? format_number("%.3f", o.settings.u_bound[a]) : std::string("none")) << " |\n";
+    md << "| " << Stage::axis_name(a) << " | " << format_number("%.3f", k.ms[a]) << " | "
+       << format_number("%.6f", cert.spectral_radius) << " | " << format_number("%.6f", cert.norm2)
+       << " | " << (cert.freq_valid ? format_number("%.6f", cert.freq_sup) : std::string("-"))
+       << " | " << format_number("%.3f", k.u_peak[a]) << " | "
+       << (o.settings.u_bound[a] > 0.0 ? format_number("%.3f", o.settings.u_bound[a])
+                                       : std::string("none"))
+       << " |\n";
   }
-  md << "\n" << (o.certified_monotonic ? "Monotonic convergence is certified by the analysis (sigma < 1 on both axes)."
-                                        : "Monotonic convergence is NOT certified by the full analysis.")
-     << "\n\n" << o.certificate.summary() << "\n\nSearch: " << o.search.summary() << "\n\n";
+  md << "\n"
+     << (o.certified_monotonic
+             ? "Monotonic convergence is certified by the analysis (sigma < 1 on both axes)."
+             : "Monotonic convergence is NOT certified by the full analysis.")
+     << "\n\n"
+     << o.certificate.summary() << "\n\nSearch: " << o.search.summary() << "\n\n";
   // Figures: contour RMS per iteration, XY path.
   PlotSpec conv;
   conv.title = "RMS contour error per iteration";
@@ -233,7 +267,8 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o, cons
   xy.title = "XY path, last iteration";
   xy.xlabel = "x [µm]";
   xy.ylabel = "y [µm]";
-  xy.series.push_back({req.trajectory.x, req.trajectory.y, "reference", "lines lw 3 lc rgb '#999999'"});
+  xy.series.push_back(
+      {req.trajectory.x, req.trajectory.y, "reference", "lines lw 3 lc rgb '#999999'"});
   xy.series.push_back({o.baseline_run.last.x.y, o.baseline_run.last.y.y, "paper gains"});
   xy.series.push_back({o.tuned_run.last.x.y, o.tuned_run.last.y.y, "tuned"});
   plot_to_file(xy, dir + "/tune_xy.png");
@@ -242,11 +277,15 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o, cons
     panels[a].title = std::string(Stage::axis_name(a)) + "-axis error, last iteration";
     panels[a].xlabel = "t [s]";
     panels[a].ylabel = std::string("e_") + Stage::axis_name(a) + " [µm]";
-    panels[a].series.push_back({req.trajectory.t, a == 0 ? o.baseline_run.last.x.e : o.baseline_run.last.y.e, "paper gains"});
-    panels[a].series.push_back({req.trajectory.t, a == 0 ? o.tuned_run.last.x.e : o.tuned_run.last.y.e, "tuned"});
+    panels[a].series.push_back({req.trajectory.t,
+                                a == 0 ? o.baseline_run.last.x.e : o.baseline_run.last.y.e,
+                                "paper gains"});
+    panels[a].series.push_back(
+        {req.trajectory.t, a == 0 ? o.tuned_run.last.x.e : o.tuned_run.last.y.e, "tuned"});
   }
   plot_stack_to_file(panels, dir + "/tune_axis_errors.png");
-  md << "![contour RMS](tune_contour_rms.png)\n\n![XY](tune_xy.png)\n\n![axis errors](tune_axis_errors.png)\n\n"
+  md << "![contour RMS](tune_contour_rms.png)\n\n![XY](tune_xy.png)\n\n![axis "
+        "errors](tune_axis_errors.png)\n\n"
      << "Tuned config: `tuned.toml` (read by `pdilc export`).\n";
   write_tuned_config(dir + "/tuned.toml", o.config);
   write_file_atomic(dir + "/report.md", md.str());

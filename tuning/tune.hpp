@@ -15,20 +15,20 @@
 namespace pdilc {
 
 struct TuneRequest {
-  Stage stage;                     // nominal plants and the baseline (paper) gains
+  Stage stage;  // nominal plants and the baseline (paper) gains
   Trajectory trajectory;
   TuneSettings settings;
   ParameterSpace space;
-  std::vector<Stage> perturbed;    // robust option: perturbed copies of `stage`
+  std::vector<Stage> perturbed;  // robust option: perturbed copies of `stage`
 };
 
 struct TuneOutcome {
-  TuneSettings settings;           // as run: with the resolved control-effort bounds
+  TuneSettings settings;  // as run: with the resolved control-effort bounds
   SearchResult search;
-  Evaluation baseline;             // the stage's gains, parallel, Q = none, m = 1
+  Evaluation baseline;  // the stage's gains, parallel, Q = none, m = 1
   LearningRun baseline_run, tuned_run;
   LearningSetup baseline_setup, tuned_setup;
-  ConvergenceReport certificate;   // full analysis of the tuned point
+  ConvergenceReport certificate;  // full analysis of the tuned point
   bool certified_monotonic = false;
   TunedConfig config;
   double seconds = 0.0;
@@ -46,11 +46,13 @@ TuneOutcome run_tune(const TuneRequest& request, const std::atomic<bool>* stop =
 std::string format_tune_table(const TuneOutcome& o);
 nlohmann::json tune_to_json(const TuneOutcome& o);
 // report.md, figures and tuned.toml in `dir`; returns the markdown.
-std::string write_tune_report(const TuneRequest& request, const TuneOutcome& o, const std::string& dir);
+std::string write_tune_report(const TuneRequest& request, const TuneOutcome& o,
+                              const std::string& dir);
 
 // Perturbed copies of a stage within identified standard deviations (num/den per axis; empty
 // vectors leave that axis nominal), drawn with a fixed seed; unstable draws are redrawn.
 std::vector<Stage> perturbed_stages(const Stage& stage, const std::vector<double> std_num[2],
-                                    const std::vector<double> std_den[2], int count, double sigma, unsigned seed);
+                                    const std::vector<double> std_den[2], int count, double sigma,
+                                    unsigned seed);
 
 }  // namespace pdilc

@@ -21,8 +21,9 @@ std::string TuneCandidate::describe() const {
   std::ostringstream os;
   os.precision(5);
   for (int a = 0; a < 2; ++a)
-    os << (a ? "; " : "") << (a == 0 ? "x" : "y") << ": feedback " << feedback[a].kp << "/" << feedback[a].ki << "/"
-       << feedback[a].kd << ", learning " << learning[a].kp << "/" << learning[a].ki << "/" << learning[a].kd;
+    os << (a ? "; " : "") << (a == 0 ? "x" : "y") << ": feedback " << feedback[a].kp << "/"
+       << feedback[a].ki << "/" << feedback[a].kd << ", learning " << learning[a].kp << "/"
+       << learning[a].ki << "/" << learning[a].kd;
   os << "; " << to_string(architecture) << ", m = " << lead << ", Q = " << q_spec().to_string();
   if (dx_um) os << ", dx = " << *dx_um << " µm";
   return os.str();

@@ -11,14 +11,14 @@
 namespace pdilc {
 
 struct TuneCandidate {
-  PidGains feedback[2];           // feedback PID per axis (x, y)
-  PidGains learning[2];           // PID-type learning gains per axis (eq. (17))
+  PidGains feedback[2];  // feedback PID per axis (x, y)
+  PidGains learning[2];  // PID-type learning gains per axis (eq. (17))
   Architecture architecture = Architecture::parallel;
-  int lead = 1;                   // m
-  double q_forgetting = 1.0;      // Q = forgetting * (low-pass or identity)
-  double q_cutoff_hz = 0.0;       // 0: no low-pass
-  int q_order = 2;                // Butterworth order of the low-pass
-  std::optional<double> dx_um;    // PDILC Δx (default: the master's largest travel per sample)
+  int lead = 1;                 // m
+  double q_forgetting = 1.0;    // Q = forgetting * (low-pass or identity)
+  double q_cutoff_hz = 0.0;     // 0: no low-pass
+  int q_order = 2;              // Butterworth order of the low-pass
+  std::optional<double> dx_um;  // PDILC Δx (default: the master's largest travel per sample)
 
   // The Q filter these settings describe: identity, forgetting, low-pass, or both (the
   // low-pass scaled by the forgetting factor).

@@ -10,8 +10,9 @@ namespace pdilc {
 
 struct TuneSettings {
   ControllerKind controller = ControllerKind::pdilc;
-  int iterations = 100;            // J: the objective is the contour RMS after J iterations
-  // Objective = RMS contour(J) + weight_axes (RMS x(J) + RMS y(J)) + weight_speed mean_j RMS contour(j).
+  int iterations = 100;  // J: the objective is the contour RMS after J iterations
+  // Objective = RMS contour(J) + weight_axes (RMS x(J) + RMS y(J)) + weight_speed mean_j RMS
+  // contour(j).
   double weight_axes = 0.0;
   double weight_speed = 0.0;
   // Constraints, each with a margin.
@@ -29,20 +30,20 @@ struct TuneSettings {
   // Enumerated settings, searched around the continuous search.
   std::vector<Architecture> architectures{Architecture::parallel, Architecture::serial};
   std::vector<int> leads{1};
-  int q_order = 2;                 // Butterworth order when a low-pass cutoff is set
+  int q_order = 2;  // Butterworth order when a low-pass cutoff is set
   // Search.
-  unsigned seed = 1;               // fixes the low-distribution shift: same seed, same result
-  int global_points = 384;         // low-discrepancy points per enumerated combination
-  int local_starts = 4;            // local refinements from the best global points
-  long max_evals = 4000;           // all evaluations, global and local
-  double max_time_s = 60.0;        // wall-clock budget [s]
-  int threads = 2;                 // objective evaluations in parallel
+  unsigned seed = 1;         // fixes the low-distribution shift: same seed, same result
+  int global_points = 384;   // low-discrepancy points per enumerated combination
+  int local_starts = 4;      // local refinements from the best global points
+  long max_evals = 4000;     // all evaluations, global and local
+  double max_time_s = 60.0;  // wall-clock budget [s]
+  int threads = 2;           // objective evaluations in parallel
   // Robust option: worst case over the nominal plant and `robust_plants` perturbed plants.
   bool robust = false;
   int robust_plants = 6;
-  double robust_sigma = 1.0;       // perturbation size in identified standard deviations
+  double robust_sigma = 1.0;  // perturbation size in identified standard deviations
 
-  void validate() const;           // throws naming the option
+  void validate() const;  // throws naming the option
 };
 
 }  // namespace pdilc

@@ -25,7 +25,10 @@ std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') { out += "\\n"; continue; }
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
     out += c;
   }
   return out + "\"";
@@ -56,25 +59,30 @@ std::string now_utc() {
 void TunedConfig::validate() const {
   stage.validate();
   learning.validate();
-  require(learning.controller != ControllerKind::fb, "tuned config: learning.controller = fb: expected tdilc or pdilc");
+  require(learning.controller != ControllerKind::fb,
+          "tuned config: learning.controller = fb: expected tdilc or pdilc");
   for (int a = 0; a < 2; ++a) {
     const std::string axis = Stage::axis_name(a);
     require(!feedforward[a].empty(), "tuned config: feedforward.", axis, ": empty table");
     for (std::size_t i = 0; i < feedforward[a].size(); ++i)
-      require(std::isfinite(feedforward[a][i]), "tuned config: feedforward.", axis, "[", i, "] is not finite");
+      require(std::isfinite(feedforward[a][i]), "tuned config: feedforward.", axis, "[", i,
+              "] is not finite");
     require(std::isfinite(certificate[a].spectral_radius) && std::isfinite(certificate[a].norm2) &&
                 std::isfinite(certificate[a].freq_sup),
             "tuned config: certificate.", axis, ": not finite");
   }
-  require(feedforward[0].size() == feedforward[1].size(), "tuned config: feedforward.x has ", feedforward[0].size(),
-          " entries and feedforward.y ", feedforward[1].size(), ": expected the same length");
+  require(feedforward[0].size() == feedforward[1].size(), "tuned config: feedforward.x has ",
+          feedforward[0].size(), " entries and feedforward.y ", feedforward[1].size(),
+          ": expected the same length");
   if (learning.controller == ControllerKind::pdilc) {
-    require(std::isfinite(grid.dx) && grid.dx > 0.0, "tuned config: feedforward.dx_um = ", grid.dx, ": expected > 0");
-    require(grid.nodes == feedforward[0].size(), "tuned config: feedforward.nodes = ", grid.nodes, " but the tables have ",
-            feedforward[0].size(), " entries");
+    require(std::isfinite(grid.dx) && grid.dx > 0.0, "tuned config: feedforward.dx_um = ", grid.dx,
+            ": expected > 0");
+    require(grid.nodes == feedforward[0].size(), "tuned config: feedforward.nodes = ", grid.nodes,
+            " but the tables have ", feedforward[0].size(), " entries");
   }
   for (double v : {rms_x, rms_y, rms_contour, baseline_rms_contour})
-    require(std::isfinite(v) && v >= 0.0, "tuned config: result: an RMS value is ", v, ": expected finite and >= 0");
+    require(std::isfinite(v) && v >= 0.0, "tuned config: result: an RMS value is ", v,
+            ": expected finite and >= 0");
 }
 
 std::string tuned_config_to_toml(const TunedConfig& c) {
@@ -85,24 +93,31 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
      << "# controller output [input units]; feedforward tables as applied in the tuned run.\n"
      << "kind = " << quoted(TunedConfig::kKind) << "\nversion = " << TunedConfig::kVersion
      << "\ncreated = " << quoted(c.created) << "\nnotes = " << quoted(c.notes) << "\n\n";
-  os << "[scenario]\ntrajectory = " << quoted(c.trajectory) << "\ndescription = " << quoted(c.trajectory_description)
+  os << "[scenario]\ntrajectory = " << quoted(c.trajectory)
+     << "\ndescription = " << quoted(c.trajectory_description)
      << "\nintegrator = " << quoted(c.integrator) << "\n\n";
-  os << "[learning]\ncontroller = " << quoted(to_string(L.controller)) << "\narchitecture = "
-     << quoted(to_string(L.architecture)) << "\nq = " << quoted(L.q.to_string()) << "\nlead = " << L.lead
-     << "\niterations = " << L.iterations << "\nmaster = " << quoted(L.master == 0 ? "x" : "y") << "\n";
+  os << "[learning]\ncontroller = " << quoted(to_string(L.controller))
+     << "\narchitecture = " << quoted(to_string(L.architecture))
+     << "\nq = " << quoted(L.q.to_string()) << "\nlead = " << L.lead
+     << "\niterations = " << L.iterations << "\nmaster = " << quoted(L.master == 0 ? "x" : "y")
+     << "\n";
   if (L.dx_um) os << "dx_um = " << num(*L.dx_um) << "\n";
-  os << "\n[result]\nrms_x = " << num(c.rms_x) << "\nrms_y = " << num(c.rms_y) << "\nrms_contour = " << num(c.rms_contour)
+  os << "\n[result]\nrms_x = " << num(c.rms_x) << "\nrms_y = " << num(c.rms_y)
+     << "\nrms_contour = " << num(c.rms_contour)
      << "\nbaseline_rms_contour = " << num(c.baseline_rms_contour) << "\n";
   for (int a = 0; a < 2; ++a)
-    os << "\n[result.certificate." << Stage::axis_name(a) << "]\nspectral_radius = " << num(c.certificate[a].spectral_radius)
-       << "\nnorm2 = " << num(c.certificate[a].norm2) << "\nfreq_sup = " << num(c.certificate[a].freq_sup) << "\n";
+    os << "\n[result.certificate." << Stage::axis_name(a)
+       << "]\nspectral_radius = " << num(c.certificate[a].spectral_radius)
+       << "\nnorm2 = " << num(c.certificate[a].norm2)
+       << "\nfreq_sup = " << num(c.certificate[a].freq_sup) << "\n";
   os << "\n" << stage_to_toml(c.stage, "stage") << "\n";
   os << "[feedforward]\n";
   if (L.controller == ControllerKind::pdilc)
-    os << "index = \"master_position\"\nx0_um = " << num(c.grid.x0) << "\ndx_um = " << num(c.grid.dx)
-       << "\nnodes = " << c.grid.nodes << "\n";
+    os << "index = \"master_position\"\nx0_um = " << num(c.grid.x0)
+       << "\ndx_um = " << num(c.grid.dx) << "\nnodes = " << c.grid.nodes << "\n";
   else
-    os << "index = \"time\"\nts_s = " << num(c.stage.ts_s) << "\nsamples = " << c.feedforward[0].size() << "\n";
+    os << "index = \"time\"\nts_s = " << num(c.stage.ts_s)
+       << "\nsamples = " << c.feedforward[0].size() << "\n";
   os << "x = " << array(c.feedforward[0]) << "\ny = " << array(c.feedforward[1]) << "\n";
   return os.str();
 }
@@ -117,10 +132,12 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   if (root.string_or("kind", "") != TunedConfig::kKind)
     fail(name, ": not a pdilc tuned config (expected kind = \"", TunedConfig::kKind,
          "\" as written by `pdilc tune`)");
-  root.allow_only({"kind", "version", "created", "notes", "scenario", "learning", "result", "stage", "feedforward"});
+  root.allow_only({"kind", "version", "created", "notes", "scenario", "learning", "result", "stage",
+                   "feedforward"});
   const long version = root.integer_or("version", 0);
   if (version != TunedConfig::kVersion)
-    root.fail_at("version", "expected " + std::to_string(TunedConfig::kVersion) + ", got " + std::to_string(version));
+    root.fail_at("version", "expected " + std::to_string(TunedConfig::kVersion) + ", got " +
+                                std::to_string(version));
   TunedConfig c;
   c.created = root.string_or("created", "");
   c.notes = root.string_or("notes", "");
@@ -163,8 +180,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   const std::string index = ff.string_or("index", "");
   const bool pd = c.learning.controller == ControllerKind::pdilc;
   if (index != (pd ? "master_position" : "time"))
-    ff.fail_at("index", std::string("expected \"") + (pd ? "master_position" : "time") + "\" for a " +
-                            to_string(c.learning.controller) + " config");
+    ff.fail_at("index", std::string("expected \"") + (pd ? "master_position" : "time") +
+                            "\" for a " + to_string(c.learning.controller) + " config");
   c.feedforward[0] = ff.numbers("x");
   c.feedforward[1] = ff.numbers("y");
   // The declared table length must match both tables: a truncated or padded table is a
@@ -174,7 +191,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
     for (int a = 0; a < 2; ++a)
       if (static_cast<long>(c.feedforward[a].size()) != declared)
         ff.fail_at(key, std::string(key) + " = " + std::to_string(declared) + " but feedforward." +
-                            Stage::axis_name(a) + " has " + std::to_string(c.feedforward[a].size()) +
+                            Stage::axis_name(a) + " has " +
+                            std::to_string(c.feedforward[a].size()) +
                             " entries: expected the same length");
   };
   if (pd) {
@@ -186,13 +204,15 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
     require_length("nodes", nodes);
     c.grid.nodes = static_cast<std::size_t>(nodes);
     if (c.learning.dx_um && std::abs(*c.learning.dx_um - c.grid.dx) > 1e-12 * c.grid.dx)
-      ff.fail_at("dx_um", "the table's grid step differs from learning.dx_um = " + num(*c.learning.dx_um));
+      ff.fail_at("dx_um",
+                 "the table's grid step differs from learning.dx_um = " + num(*c.learning.dx_um));
   } else {
     const double ts = ff.number("ts_s");
     if (std::abs(ts - c.stage.ts_s) > 1e-12 * c.stage.ts_s)
       ff.fail_at("ts_s", "the table's sample time differs from the stage's ts_s");
     const long samples = ff.integer_or("samples", -1);
-    if (samples < 2) ff.fail_at("samples", "expected an integer >= 2 (the trajectory's sample count)");
+    if (samples < 2)
+      ff.fail_at("samples", "expected an integer >= 2 (the trajectory's sample count)");
     require_length("samples", samples);
   }
   try {
@@ -203,11 +223,15 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   return c;
 }
 
-TunedConfig load_tuned_config(const std::string& path) { return parse_tuned_config(read_file(path), path); }
+TunedConfig load_tuned_config(const std::string& path) {
+  return parse_tuned_config(read_file(path), path);
+}
 
-TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr, const LearningSettings& settings,
-                              const LearningSetup& setup, const LearningRun& run) {
-  require(setup.controller != ControllerKind::fb, "make_tuned_config: a feedback-only run has no learned feedforward");
+TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr,
+                              const LearningSettings& settings, const LearningSetup& setup,
+                              const LearningRun& run) {
+  require(setup.controller != ControllerKind::fb,
+          "make_tuned_config: a feedback-only run has no learned feedforward");
   TunedConfig c;
   c.created = now_utc();
   c.trajectory = tr.name;

@@ -22,20 +22,20 @@ struct TunedConfig {
   static constexpr const char* kKind = "pdilc-tuned-config";
   static constexpr int kVersion = 1;
 
-  std::string created;                 // UTC time stamp
-  std::string trajectory = "triangle"; // built-in name or CSV path the config was tuned on
+  std::string created;                  // UTC time stamp
+  std::string trajectory = "triangle";  // built-in name or CSV path the config was tuned on
   std::string trajectory_description;
   std::string integrator = "exact";
-  Stage stage;                         // tuned [x|y.feedback] and [x|y.learning]
-  LearningSettings learning;           // controller, architecture, Q, lead, Δx, master, iterations
+  Stage stage;                // tuned [x|y.feedback] and [x|y.learning]
+  LearningSettings learning;  // controller, architecture, Q, lead, Δx, master, iterations
   // Learned feedforward applied in the tuned run's last iteration [input units, or µm of
   // reference offset for the serial architecture]: TDILC time-indexed from t = 0 at stage.ts_s;
   // PDILC indexed by the nodes of `grid`, zero-order hold per cell.
   std::vector<double> feedforward[2];
-  PositionGrid grid;                   // PDILC only
+  PositionGrid grid;  // PDILC only
   // Outcomes of the tuned run on the scenario [µm].
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;
-  double baseline_rms_contour = 0.0;   // the paper's gains on the same scenario and budget
+  double baseline_rms_contour = 0.0;  // the paper's gains on the same scenario and budget
   AxisCertificate certificate[2];
   std::string notes;
 

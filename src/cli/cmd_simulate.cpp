@@ -14,7 +14,8 @@
 namespace pdilc::cli {
 
 void add_simulate_command(CLI::App& app) {
-  auto* sub = app.add_subcommand("simulate", "simulate the stage on a trajectory (feedback, TDILC or PDILC)");
+  auto* sub = app.add_subcommand("simulate",
+                                 "simulate the stage on a trajectory (feedback, TDILC or PDILC)");
   struct Opts {
     ScenarioOptions scenario;
     LearningOptions learning;
@@ -24,9 +25,12 @@ void add_simulate_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   o->scenario.add_to(sub);
   o->learning.add_to(sub);
-  sub->add_option("--config", o->config, "a tuned config (pdilc tune): its stage, trajectory and learning settings")
+  sub->add_option("--config", o->config,
+                  "a tuned config (pdilc tune): its stage, trajectory and learning settings")
       ->excludes("--stage");
-  sub->add_option("--out", o->out, "directory for CSV time series (first and last trial), history and learned tables");
+  sub->add_option(
+      "--out", o->out,
+      "directory for CSV time series (first and last trial), history and learned tables");
   sub->add_flag("--json", o->json, "print a JSON document on stdout");
   on_run(sub, [o]() {
     Stage stage;

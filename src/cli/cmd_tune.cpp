@@ -1,9 +1,10 @@
 // `pdilc tune`: optimise the feedback and learning gains under convergence constraints.
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
-#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "cli/scenario_options.hpp"
@@ -38,10 +39,12 @@ void read_stddev(const std::string& file, std::vector<double>& num, std::vector<
 }  // namespace
 
 void add_tune_command(CLI::App& app) {
-  auto* sub = app.add_subcommand("tune", "optimise PID and learning gains under convergence constraints (NLopt)");
+  auto* sub = app.add_subcommand(
+      "tune", "optimise PID and learning gains under convergence constraints (NLopt)");
   struct Opts {
     ScenarioOptions scenario;
-    std::string controller = "pdilc", architectures = "parallel,serial", leads = "1", out = "report/tune";
+    std::string controller = "pdilc", architectures = "parallel,serial", leads = "1",
+                out = "report/tune";
     std::vector<std::string> free, fix;
     TuneSettings s;
     bool json = false, no_report = false;
@@ -49,31 +52,52 @@ void add_tune_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   o->scenario.add_to(sub, false);
   sub->add_option("--controller", o->controller, "tdilc | pdilc")->capture_default_str();
-  sub->add_option("--iterations", o->s.iterations, "J: learning iterations of the objective")->capture_default_str();
-  sub->add_option("--free", o->free, "free parameter NAME=LO:HI[:log] (repeatable; names in docs/tuning.md)");
+  sub->add_option("--iterations", o->s.iterations, "J: learning iterations of the objective")
+      ->capture_default_str();
+  sub->add_option("--free", o->free,
+                  "free parameter NAME=LO:HI[:log] (repeatable; names in docs/tuning.md)");
   sub->add_option("--fix", o->fix, "fixed parameter NAME=VALUE (repeatable)");
-  sub->add_option("--architectures", o->architectures, "enumerated: parallel,serial")->capture_default_str();
+  sub->add_option("--architectures", o->architectures, "enumerated: parallel,serial")
+      ->capture_default_str();
   sub->add_option("--leads", o->leads, "enumerated leads m, e.g. 1,2")->capture_default_str();
-  sub->add_option("--q-order", o->s.q_order, "Butterworth order of a low-pass Q")->capture_default_str();
-  sub->add_option("--weight-axes", o->s.weight_axes, "objective weight of RMS x + RMS y")->capture_default_str();
-  sub->add_option("--weight-speed", o->s.weight_speed, "objective weight of the mean contour RMS over the iterations")->capture_default_str();
-  sub->add_option("--ms-max", o->s.ms_max, "sensitivity peak bound of each feedback loop")->capture_default_str();
-  sub->add_option("--rho-margin", o->s.rho_margin, "margin on rho < 1 (eq. (23))")->capture_default_str();
-  sub->add_option("--monotonic-margin", o->s.monotonic_margin, "margin on sigma < 1")->capture_default_str();
-  sub->add_option("--u-max", o->s.u_max, "control-effort bound: auto (u_limit, else --u-auto-factor x the paper gains' peak) | none | U")
+  sub->add_option("--q-order", o->s.q_order, "Butterworth order of a low-pass Q")
       ->capture_default_str();
-  sub->add_option("--u-auto-factor", o->s.u_auto_factor, "automatic bound: this x the peak |u| of the paper's gains")
+  sub->add_option("--weight-axes", o->s.weight_axes, "objective weight of RMS x + RMS y")
       ->capture_default_str();
-  sub->add_option("--u-margin", o->s.u_margin, "margin on max|u| <= its bound")->capture_default_str();
-  sub->add_option("--seed", o->s.seed, "seed of the low-discrepancy start (same seed and budget: same result)")->capture_default_str();
-  sub->add_option("--global-points", o->s.global_points, "global points per architecture and lead")->capture_default_str();
-  sub->add_option("--local-starts", o->s.local_starts, "local COBYLA refinements")->capture_default_str();
+  sub->add_option("--weight-speed", o->s.weight_speed,
+                  "objective weight of the mean contour RMS over the iterations")
+      ->capture_default_str();
+  sub->add_option("--ms-max", o->s.ms_max, "sensitivity peak bound of each feedback loop")
+      ->capture_default_str();
+  sub->add_option("--rho-margin", o->s.rho_margin, "margin on rho < 1 (eq. (23))")
+      ->capture_default_str();
+  sub->add_option("--monotonic-margin", o->s.monotonic_margin, "margin on sigma < 1")
+      ->capture_default_str();
+  sub->add_option("--u-max", o->s.u_max,
+                  "control-effort bound: auto (u_limit, else --u-auto-factor x the paper gains' "
+                  "peak) | none | U")
+      ->capture_default_str();
+  sub->add_option("--u-auto-factor", o->s.u_auto_factor,
+                  "automatic bound: this x the peak |u| of the paper's gains")
+      ->capture_default_str();
+  sub->add_option("--u-margin", o->s.u_margin, "margin on max|u| <= its bound")
+      ->capture_default_str();
+  sub->add_option("--seed", o->s.seed,
+                  "seed of the low-discrepancy start (same seed and budget: same result)")
+      ->capture_default_str();
+  sub->add_option("--global-points", o->s.global_points, "global points per architecture and lead")
+      ->capture_default_str();
+  sub->add_option("--local-starts", o->s.local_starts, "local COBYLA refinements")
+      ->capture_default_str();
   sub->add_option("--max-evals", o->s.max_evals, "evaluation budget")->capture_default_str();
   sub->add_option("--max-time", o->s.max_time_s, "time budget [s]")->capture_default_str();
   sub->add_option("--threads", o->s.threads, "parallel evaluations")->capture_default_str();
-  sub->add_flag("--robust", o->s.robust, "optimise the worst case over plants perturbed within the identified standard deviations");
+  sub->add_flag(
+      "--robust", o->s.robust,
+      "optimise the worst case over plants perturbed within the identified standard deviations");
   sub->add_option("--robust-plants", o->s.robust_plants, "perturbed plants")->capture_default_str();
-  sub->add_option("--out", o->out, "report directory (report.md, figures, tuned.toml)")->capture_default_str();
+  sub->add_option("--out", o->out, "report directory (report.md, figures, tuned.toml)")
+      ->capture_default_str();
   sub->add_flag("--no-report", o->no_report, "no report directory");
   sub->add_flag("--json", o->json, "print a JSON document on stdout");
   on_run(sub, [o]() {
@@ -104,16 +128,19 @@ void add_tune_command(CLI::App& app) {
       std::vector<double> num[2], den[2];
       read_stddev(o->scenario.axis_x, num[0], den[0]);
       read_stddev(o->scenario.axis_y, num[1], den[1]);
-      require(!num[0].empty() || !num[1].empty(), "--robust needs identified axes with standard deviations: pass "
+      require(!num[0].empty() || !num[1].empty(),
+              "--robust needs identified axes with standard deviations: pass "
               "--axis-x/--axis-y files written by `pdilc identify --out`");
-      req.perturbed = perturbed_stages(req.stage, num, den, s.robust_plants, s.robust_sigma, s.seed);
+      req.perturbed =
+          perturbed_stages(req.stage, num, den, s.robust_plants, s.robust_sigma, s.seed);
     }
     std::signal(SIGINT, on_sigint);
     const bool tty = ::isatty(STDERR_FILENO);
     const auto progress = [tty](const SearchStatus& st) {
       if (!tty) return;
-      std::fprintf(stderr, "\rtune %-6s | best %.4f µm%s | %ld evals | %.1f s, budget %.0f s   ", st.phase.c_str(),
-                   st.best_objective, st.best_feasible ? "" : " (infeasible)", st.evaluations, st.elapsed_s, st.budget_s);
+      std::fprintf(stderr, "\rtune %-6s | best %.4f µm%s | %ld evals | %.1f s, budget %.0f s   ",
+                   st.phase.c_str(), st.best_objective, st.best_feasible ? "" : " (infeasible)",
+                   st.evaluations, st.elapsed_s, st.budget_s);
       std::fflush(stderr);
     };
     const TuneOutcome out = run_tune(req, &g_stop, progress);
@@ -123,8 +150,10 @@ void add_tune_command(CLI::App& app) {
     if (o->json) {
       std::cout << tune_to_json(out).dump(2) << "\n";
     } else {
-      std::cout << format_tune_table(out) << "\n" << out.search.best.candidate.describe() << "\n"
-                << out.certificate.summary() << "\n" << out.summary() << "\n";
+      std::cout << format_tune_table(out) << "\n"
+                << out.search.best.candidate.describe() << "\n"
+                << out.certificate.summary() << "\n"
+                << out.summary() << "\n";
       if (!o->no_report) std::cout << "report and tuned config: " << o->out << "/\n";
     }
     return 0;

@@ -20,7 +20,8 @@ void on_run(CLI::App* sub, Action action) {
 
 int main(int argc, char** argv) {
   using namespace pdilc::cli;
-  CLI::App app{"pdilc: PID + time- and position-domain iterative learning control for multi-axis stages"};
+  CLI::App app{
+      "pdilc: PID + time- and position-domain iterative learning control for multi-axis stages"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "pdilc 0.1.0");
   add_simulate_command(app);

@@ -3,22 +3,26 @@
 #include <cmath>
 #include <sstream>
 
+#include "identification/fit_report.hpp"
 #include "pdilc/error.hpp"
 #include "pdilc/toml_fields.hpp"
-#include "identification/fit_report.hpp"
 #include "plants/stage_file.hpp"
 
 namespace pdilc::cli {
 
 void ScenarioOptions::add_to(CLI::App* app, bool with_integrator) {
-  app->add_option("--stage", stage, "stage file (TOML), or 'paper' for the built-in stage of eq. (25)")
+  app->add_option("--stage", stage,
+                  "stage file (TOML), or 'paper' for the built-in stage of eq. (25)")
       ->capture_default_str();
-  app->add_option("--trajectory", trajectory, "triangle | parabola | FILE.csv (header t,x,y; s, µm, µm)")
+  app->add_option("--trajectory", trajectory,
+                  "triangle | parabola | FILE.csv (header t,x,y; s, µm, µm)")
       ->capture_default_str();
-  app->add_option("--axis-x", axis_x, "axis file (e.g. from `pdilc identify --out`) replacing x's plant");
+  app->add_option("--axis-x", axis_x,
+                  "axis file (e.g. from `pdilc identify --out`) replacing x's plant");
   app->add_option("--axis-y", axis_y, "axis file replacing y's plant");
   if (with_integrator)
-    app->add_option("--integrator", integrator, "exact (ZOH, linear plants) | cvode (SUNDIALS, any plant)")
+    app->add_option("--integrator", integrator,
+                    "exact (ZOH, linear plants) | cvode (SUNDIALS, any plant)")
         ->capture_default_str();
 }
 
@@ -34,8 +38,8 @@ Stage ScenarioOptions::load_stage() const {
     if (root.has("identified")) {
       a = ident::load_identified_axis(file);
       const double ts = root.table("identified").number("ts_s");
-      require(std::abs(ts - s.ts_s) <= 1e-9 * s.ts_s, option, " ", file, ": identified at ts_s = ", ts,
-              " s but the stage samples at ", s.ts_s, " s");
+      require(std::abs(ts - s.ts_s) <= 1e-9 * s.ts_s, option, " ", file,
+              ": identified at ts_s = ", ts, " s but the stage samples at ", s.ts_s, " s");
     } else {
       a = axis_from_toml(root, s.ts_s);
     }
@@ -67,21 +71,31 @@ PidGains parse_gains(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
-void LearningOptions::add_to(CLI::App* app, const std::string& default_controller, bool with_iterations) {
+void LearningOptions::add_to(CLI::App* app, const std::string& default_controller,
+                             bool with_iterations) {
   controller = default_controller;
   app->add_option("--controller", controller, "fb | tdilc | pdilc")->capture_default_str();
   if (with_iterations)
-    app->add_option("--iterations", iterations, "learning iterations after iteration 0 (feedback only)")
+    app->add_option("--iterations", iterations,
+                    "learning iterations after iteration 0 (feedback only)")
         ->capture_default_str();
-  app->add_option("--q", q, "Q filter: none | forget:F | lowpass:ORDER:HZ (PDILC: Hz at the nominal master speed)")
+  app->add_option(
+         "--q", q,
+         "Q filter: none | forget:F | lowpass:ORDER:HZ (PDILC: Hz at the nominal master speed)")
       ->capture_default_str();
   app->add_option("--lead", lead, "lead m: learn from e(k+m)")->capture_default_str();
-  app->add_option("--architecture", architecture, "parallel (learned signal added to the PID output) | serial (added to the reference)")
+  app->add_option(
+         "--architecture", architecture,
+         "parallel (learned signal added to the PID output) | serial (added to the reference)")
       ->capture_default_str();
-  app->add_option("--dx", dx_um, "PDILC position sampling distance Δx [µm] (default: the master's largest travel per sample)");
+  app->add_option(
+      "--dx", dx_um,
+      "PDILC position sampling distance Δx [µm] (default: the master's largest travel per sample)");
   app->add_option("--master", master, "PDILC master axis: x | y")->capture_default_str();
-  app->add_option("--learn-x", learn_x, "x learning gains KP,KI,KD (default: the stage's [x.learning])");
-  app->add_option("--learn-y", learn_y, "y learning gains KP,KI,KD (default: the stage's [y.learning])");
+  app->add_option("--learn-x", learn_x,
+                  "x learning gains KP,KI,KD (default: the stage's [x.learning])");
+  app->add_option("--learn-y", learn_y,
+                  "y learning gains KP,KI,KD (default: the stage's [y.learning])");
 }
 
 LearningSettings LearningOptions::settings() const {

@@ -34,7 +34,8 @@ struct LearningOptions {
   std::string master = "x";
   std::string learn_x, learn_y;  // "KP,KI,KD" overrides of the stage's learning gains
 
-  void add_to(CLI::App* app, const std::string& default_controller = "fb", bool with_iterations = true);
+  void add_to(CLI::App* app, const std::string& default_controller = "fb",
+              bool with_iterations = true);
   LearningSettings settings() const;
 };
 

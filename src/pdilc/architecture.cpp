@@ -10,6 +10,8 @@ Architecture parse_architecture(const std::string& name) {
   fail("--architecture ", name, ": expected parallel or serial");
 }
 
-const char* to_string(Architecture a) { return a == Architecture::parallel ? "parallel" : "serial"; }
+const char* to_string(Architecture a) {
+  return a == Architecture::parallel ? "parallel" : "serial";
+}
 
 }  // namespace pdilc

@@ -42,8 +42,8 @@ AxisSimulator AxisSimulator::with_feedback(const PidGains& g) const {
   s.axis_.feedback = g;
   s.loop_ = loop_.with_pid(g);
   const auto stab = check_stability(s.loop_);
-  require(stab.stable, name_, ": feedback PID (kp = ", g.kp, ", ki = ", g.ki, ", kd = ", g.kd, ") gives an ",
-          stab.summary(), ": choose other feedback gains");
+  require(stab.stable, name_, ": feedback PID (kp = ", g.kp, ", ki = ", g.ki, ", kd = ", g.kd,
+          ") gives an ", stab.summary(), ": choose other feedback gains");
   return s;
 }
 

@@ -44,22 +44,31 @@ void run_fixed(const AxisLoop& l, const double* r, const double* uff, std::size_
 }
 
 template <int NA, int NB>
-void run_pair_fixed(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b, std::size_t n) {
+void run_pair_fixed(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b,
+                    std::size_t n) {
   FixedZoh<NA> pa(la.plant);
   FixedZoh<NB> pb(lb.plant);
-  LoopState<FixedZoh<NA>> sa{pa, la.coeffs, static_cast<std::size_t>(la.delay_samples), a.r, a.uff, a.y, a.u};
-  LoopState<FixedZoh<NB>> sb{pb, lb.coeffs, static_cast<std::size_t>(lb.delay_samples), b.r, b.uff, b.y, b.u};
+  LoopState<FixedZoh<NA>> sa{pa,  la.coeffs, static_cast<std::size_t>(la.delay_samples), a.r, a.uff,
+                             a.y, a.u};
+  LoopState<FixedZoh<NB>> sb{pb,  lb.coeffs, static_cast<std::size_t>(lb.delay_samples), b.r, b.uff,
+                             b.y, b.u};
   run_loop_pair(sa, sb, n);
 }
 
 template <int NA>
-bool run_pair_a(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b, std::size_t n) {
+bool run_pair_a(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b,
+                std::size_t n) {
   switch (lb.plant.order()) {
-    case 1: return run_pair_fixed<NA, 1>(la, lb, a, b, n), true;
-    case 2: return run_pair_fixed<NA, 2>(la, lb, a, b, n), true;
-    case 3: return run_pair_fixed<NA, 3>(la, lb, a, b, n), true;
-    case 4: return run_pair_fixed<NA, 4>(la, lb, a, b, n), true;
-    default: return false;
+    case 1:
+      return run_pair_fixed<NA, 1>(la, lb, a, b, n), true;
+    case 2:
+      return run_pair_fixed<NA, 2>(la, lb, a, b, n), true;
+    case 3:
+      return run_pair_fixed<NA, 3>(la, lb, a, b, n), true;
+    case 4:
+      return run_pair_fixed<NA, 4>(la, lb, a, b, n), true;
+    default:
+      return false;
   }
 }
 
@@ -69,11 +78,20 @@ void simulate_exact_pair(const AxisLoop& la, const AxisRun& a, const AxisLoop& l
                          std::size_t n) {
   bool done = false;
   switch (la.plant.order()) {
-    case 1: done = run_pair_a<1>(la, lb, a, b, n); break;
-    case 2: done = run_pair_a<2>(la, lb, a, b, n); break;
-    case 3: done = run_pair_a<3>(la, lb, a, b, n); break;
-    case 4: done = run_pair_a<4>(la, lb, a, b, n); break;
-    default: break;
+    case 1:
+      done = run_pair_a<1>(la, lb, a, b, n);
+      break;
+    case 2:
+      done = run_pair_a<2>(la, lb, a, b, n);
+      break;
+    case 3:
+      done = run_pair_a<3>(la, lb, a, b, n);
+      break;
+    case 4:
+      done = run_pair_a<4>(la, lb, a, b, n);
+      break;
+    default:
+      break;
   }
   if (!done) {
     simulate_exact(la, a.r, a.uff, n, a.y, a.u);
@@ -85,8 +103,7 @@ AxisLoop AxisLoop::from_axis(const AxisModel& axis, double ts_s, const std::stri
   axis.validate(name);
   require(axis.is_linear(), name,
           ": the exact (ZOH) integrator is for linear plants; this axis has ",
-          axis.u_limit ? "actuator saturation (u_limit)" : "friction",
-          ": use --integrator cvode");
+          axis.u_limit ? "actuator saturation (u_limit)" : "friction", ": use --integrator cvode");
   AxisLoop l;
   l.plant = discretize_zoh(to_state_space(axis.plant), ts_s);
   l.pid = axis.feedback;
@@ -102,13 +119,17 @@ AxisLoop AxisLoop::with_pid(const PidGains& g) const {
   return l;
 }
 
-void simulate_exact(const AxisLoop& l, const double* r, const double* uff, std::size_t n,
-                    double* y, double* u) {
+void simulate_exact(const AxisLoop& l, const double* r, const double* uff, std::size_t n, double* y,
+                    double* u) {
   switch (l.plant.order()) {
-    case 1: return run_fixed<1>(l, r, uff, n, y, u);
-    case 2: return run_fixed<2>(l, r, uff, n, y, u);
-    case 3: return run_fixed<3>(l, r, uff, n, y, u);
-    case 4: return run_fixed<4>(l, r, uff, n, y, u);
+    case 1:
+      return run_fixed<1>(l, r, uff, n, y, u);
+    case 2:
+      return run_fixed<2>(l, r, uff, n, y, u);
+    case 3:
+      return run_fixed<3>(l, r, uff, n, y, u);
+    case 4:
+      return run_fixed<4>(l, r, uff, n, y, u);
     default: {
       DynamicZoh plant(l.plant);
       run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u);
@@ -194,7 +215,8 @@ std::vector<std::complex<double>> closed_loop_poles(const AxisLoop& l) {
 StabilityReport check_stability(const AxisLoop& loop) {
   StabilityReport rep;
   rep.poles_z = closed_loop_poles(loop);
-  for (const auto& p : rep.poles_z) rep.max_pole_modulus = std::max(rep.max_pole_modulus, std::abs(p));
+  for (const auto& p : rep.poles_z)
+    rep.max_pole_modulus = std::max(rep.max_pole_modulus, std::abs(p));
   rep.stable = rep.max_pole_modulus < 1.0;
   return rep;
 }
@@ -205,8 +227,8 @@ std::string StabilityReport::summary() const {
   if (stable) {
     os << "stable (largest closed-loop pole |z| = " << max_pole_modulus << ")";
   } else {
-    os << "unstable closed loop: largest pole |z| = " << max_pole_modulus << "; poles z = "
-       << format_complex_list(poles_z);
+    os << "unstable closed loop: largest pole |z| = " << max_pole_modulus
+       << "; poles z = " << format_complex_list(poles_z);
   }
   return os.str();
 }

@@ -37,8 +37,8 @@ struct AxisRun {
 };
 // Two independent axes in one pass (same results as two simulate_exact calls, faster: the two
 // loops' dependency chains overlap).
-void simulate_exact_pair(const AxisLoop& a_loop, const AxisRun& a, const AxisLoop& b_loop, const AxisRun& b,
-                         std::size_t n);
+void simulate_exact_pair(const AxisLoop& a_loop, const AxisRun& a, const AxisLoop& b_loop,
+                         const AxisRun& b, std::size_t n);
 
 // The closed loop from the learned signal l to the output y as a discrete state space
 //   xi(k+1) = A xi(k) + B l(k),  y(k) = C xi(k)   (strictly proper: h(0) = 0)

@@ -32,7 +32,8 @@ class Triangle final : public GraphShape {
   double x_end() const override { return L_; }
   std::string describe() const override {
     std::ostringstream os;
-    os << "triangle: length " << L_ << " µm, height " << H_ << " µm, apex rounded over +-" << w_ << " µm";
+    os << "triangle: length " << L_ << " µm, height " << H_ << " µm, apex rounded over +-" << w_
+       << " µm";
     return os.str();
   }
 
@@ -42,7 +43,8 @@ class Triangle final : public GraphShape {
 
 class Parabola final : public GraphShape {
  public:
-  Parabola(double L, double H) : L_(L), H_(H), inv_L_(1.0 / L), k_(4.0 * H / L), c_(-8.0 * H / (L * L)) {}
+  Parabola(double L, double H)
+      : L_(L), H_(H), inv_L_(1.0 / L), k_(4.0 * H / L), c_(-8.0 * H / (L * L)) {}
   GraphPoint eval(double x) const override {
     const double u = x * inv_L_;  // a multiplication: eval runs once per sample per trial
     return {4.0 * H_ * u * (1.0 - u), k_ * (1.0 - 2.0 * u), c_};

@@ -64,7 +64,8 @@ CsvColumns parse_numeric_csv(const std::string& text, const std::string& name,
       if (cells[j].empty() || end == begin || *end != '\0')
         fail(name, ":", lineno, ": column ", header[j], ": \"", cells[j], "\" is not a number");
       if (!std::isfinite(v))
-        fail(name, ":", lineno, ": column ", header[j], ": ", cells[j], ": expected a finite number");
+        fail(name, ":", lineno, ": column ", header[j], ": ", cells[j],
+             ": expected a finite number");
       csv.columns[j].push_back(v);
     }
     csv.lines.push_back(lineno);
@@ -80,14 +81,13 @@ CsvColumns read_numeric_csv(const std::string& path, const std::vector<std::stri
 void require_uniform_time(const CsvColumns& csv, const std::string& name, double ts_s,
                           std::size_t min_rows) {
   const size_t n = csv.rows();
-  if (n < min_rows)
-    fail(name, ": ", n, " data rows: expected at least ", min_rows, " (too short)");
+  if (n < min_rows) fail(name, ": ", n, " data rows: expected at least ", min_rows, " (too short)");
   const auto& t = csv.columns[0];
   for (size_t i = 1; i < n; ++i) {
     const double dt = t[i] - t[i - 1];
     if (std::abs(dt - ts_s) > 1e-6 * ts_s + 1e-9 * std::abs(t[i]))
-      fail(name, ":", csv.lines[i], ": column ", csv.names[0], ": step ", dt, " s from the previous row: expected a uniform step of ",
-           ts_s, " s");
+      fail(name, ":", csv.lines[i], ": column ", csv.names[0], ": step ", dt,
+           " s from the previous row: expected a uniform step of ", ts_s, " s");
   }
 }
 
@@ -106,7 +106,8 @@ void write_csv(const std::string& path, const std::vector<std::string>& header,
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = 0; j < columns.size(); ++j) {
       const double v = (*columns[j])[i];
-      require(std::isfinite(v), path, ": column ", header[j], " row ", i, " is not finite; refusing to write");
+      require(std::isfinite(v), path, ": column ", header[j], " row ", i,
+              " is not finite; refusing to write");
       os << (j ? "," : "") << v;
     }
     os << "\n";

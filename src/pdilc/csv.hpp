@@ -25,6 +25,7 @@ void require_uniform_time(const CsvColumns& csv, const std::string& name, double
 
 // Writes columns as CSV (header line, then rows), atomically. Every value must be finite.
 void write_csv(const std::string& path, const std::vector<std::string>& header,
-               const std::vector<const std::vector<double>*>& columns, const std::string& comment = "");
+               const std::vector<const std::vector<double>*>& columns,
+               const std::string& comment = "");
 
 }  // namespace pdilc

@@ -9,8 +9,8 @@
 #include "identification/identify.hpp"
 #include "identification/log_synthesis.hpp"
 #include "pdilc/atomic_file.hpp"
-#include "pdilc/text_format.hpp"
 #include "pdilc/reproduce.hpp"
+#include "pdilc/text_format.hpp"
 #include "plants/stage_file.hpp"
 #include "tuning/tune.hpp"
 
@@ -31,12 +31,15 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
   make_directories(dir);
   const Stage& paper = builtin_paper_stage();
   std::ostringstream md;
-  md << "# pdilc demo report\n\nThe main job on the paper's stage (Ling et al., ACC 2016): identify both axes from "
-        "the bundled step-response logs, reproduce the paper's evaluation on the identified models, tune the gains, "
+  md << "# pdilc demo report\n\nThe main job on the paper's stage (Ling et al., ACC 2016): "
+        "identify both axes from "
+        "the bundled step-response logs, reproduce the paper's evaluation on the identified "
+        "models, tune the gains, "
         "export the tuned configuration. Every number below was computed by this run.\n\n";
 
   // 1. Identification from the bundled logs (eq. (25)'s plants, 1 kHz, 0.5 % noise).
-  md << "## 1. Identification (`pdilc identify`)\n\n| axis | num | den | fit [%] | DC gain | eq. (25) num | eq. (25) den |\n|---|---|---|---|---|---|---|\n";
+  md << "## 1. Identification (`pdilc identify`)\n\n| axis | num | den | fit [%] | DC gain | eq. "
+        "(25) num | eq. (25) den |\n|---|---|---|---|---|---|---|\n";
   Stage stage = paper;
   stage.name = "identified";
   stage.description = "plants identified from plants/logs/paper_{x,y}_step.csv, gains of Table 1";
@@ -53,8 +56,9 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
     stage.axis(a).plant = fit.model;
     stage.axis(a).delay_samples = 0;
     md << "| " << axis << " | " << poly(fit.model.num) << " | " << poly(fit.model.den) << " | "
-       << format_number("%.2f", fit.fit_percent) << " | " << format_number("%.4f", fit.dc_gain) << " | " << poly(paper.axis(a).plant.num)
-       << " | " << poly(paper.axis(a).plant.den) << " |\n";
+       << format_number("%.2f", fit.fit_percent) << " | " << format_number("%.4f", fit.dc_gain)
+       << " | " << poly(paper.axis(a).plant.num) << " | " << poly(paper.axis(a).plant.den)
+       << " |\n";
   }
   md << "\n![x fit](identify_x.png)\n![y fit](identify_y.png)\n\n";
   out << md.str();
@@ -65,10 +69,15 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
   rs.iterations = opt.iterations;
   const ReproduceResult rep = run_reproduce(stage, rs);
   write_reproduce_report(stage, rep, dir + "/reproduce");
-  md2 << "## 2. The paper's evaluation on the identified stage (`pdilc reproduce`)\n\nTable 1's gains, "
-      << rs.iterations << " iterations, Q = none, lead 1, parallel architecture (Fig. 4). Details, figures and the "
-      << "explanation of every difference from the paper: [reproduce/report.md](reproduce/report.md).\n\n";
-  for (const auto& s : rep.scenarios) md2 << "### " << s.name << " (paper: " << s.paper_source << ")\n\n" << format_reproduce_table(s) << "\n";
+  md2 << "## 2. The paper's evaluation on the identified stage (`pdilc reproduce`)\n\nTable 1's "
+         "gains, "
+      << rs.iterations
+      << " iterations, Q = none, lead 1, parallel architecture (Fig. 4). Details, figures and the "
+      << "explanation of every difference from the paper: "
+         "[reproduce/report.md](reproduce/report.md).\n\n";
+  for (const auto& s : rep.scenarios)
+    md2 << "### " << s.name << " (paper: " << s.paper_source << ")\n\n"
+        << format_reproduce_table(s) << "\n";
   out << md2.str();
   std::ostringstream md3;
 
@@ -82,11 +91,13 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
   req.settings.max_time_s = opt.tune_max_time_s;
   LearningSettings probe;
   probe.controller = ControllerKind::pdilc;
-  req.space = ParameterSpace::defaults(stage, ControllerKind::pdilc, resolve_learning(stage, req.trajectory, probe).step);
+  req.space = ParameterSpace::defaults(stage, ControllerKind::pdilc,
+                                       resolve_learning(stage, req.trajectory, probe).step);
   const TuneOutcome tuned = run_tune(req);
   write_tune_report(req, tuned, dir + "/tune");
-  md3 << "## 3. Tuning (`pdilc tune`, PDILC on the triangle)\n\n" << format_tune_table(tuned) << "\nTuned: "
-      << tuned.search.best.candidate.describe() << "\n\n" << tuned.summary()
+  md3 << "## 3. Tuning (`pdilc tune`, PDILC on the triangle)\n\n"
+      << format_tune_table(tuned) << "\nTuned: " << tuned.search.best.candidate.describe() << "\n\n"
+      << tuned.summary()
       << "\n\nDetails: [tune/report.md](tune/report.md), tuned config `tune/tuned.toml`.\n\n";
   out << md3.str();
   std::ostringstream md4;
@@ -97,8 +108,10 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
   eo.name = "pdilc_tuned";
   const ExportReport ex = export_tuned_config(dir + "/tune/tuned.toml", eo);
   md4 << "## 4. Export (`pdilc export tune/tuned.toml --out export`)\n\n";
-  for (std::size_t i = 0; i < ex.paths.size(); ++i) md4 << "- `" << ex.paths[i] << "`: " << ex.descriptions[i] << "\n";
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (std::size_t i = 0; i < ex.paths.size(); ++i)
+    md4 << "- `" << ex.paths[i] << "`: " << ex.descriptions[i] << "\n";
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   md4 << "\nThe whole demo took " << format_number("%.1f", seconds) << " s.\n";
   out << md4.str();
   write_file_atomic(dir + "/report.md", md.str() + md2.str() + md3.str() + md4.str());

@@ -7,8 +7,8 @@
 namespace pdilc {
 
 struct DemoOptions {
-  int iterations = 200;          // reproduce
-  int tune_iterations = 100;     // J of the tuner's objective
+  int iterations = 200;       // reproduce
+  int tune_iterations = 100;  // J of the tuner's objective
   long tune_max_evals = 1200;
   double tune_max_time_s = 60.0;
 };

@@ -1,12 +1,13 @@
 #include "pdilc/gnuplot.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "pdilc/atomic_file.hpp"
 #include "pdilc/error.hpp"
@@ -34,9 +35,10 @@ void panel_script(const PlotSpec& s, const std::string& tmpdir, int panel, std::
   gp << "plot ";
   for (std::size_t i = 0; i < s.series.size(); ++i) {
     const auto& ser = s.series[i];
-    require(ser.x.size() == ser.y.size(), "plot ", s.title, ": series ", ser.title, " has ", ser.x.size(),
-            " x values and ", ser.y.size(), " y values");
-    const std::string file = tmpdir + "/p" + std::to_string(panel) + "_s" + std::to_string(i) + ".dat";
+    require(ser.x.size() == ser.y.size(), "plot ", s.title, ": series ", ser.title, " has ",
+            ser.x.size(), " x values and ", ser.y.size(), " y values");
+    const std::string file =
+        tmpdir + "/p" + std::to_string(panel) + "_s" + std::to_string(i) + ".dat";
     std::ofstream os(file);
     os.precision(10);
     for (std::size_t k = 0; k < ser.x.size(); ++k) {
@@ -45,7 +47,8 @@ void panel_script(const PlotSpec& s, const std::string& tmpdir, int panel, std::
       if (s.logy && !(ser.y[k] > 0.0)) continue;  // log axes cannot show <= 0
       os << ser.x[k] << " " << ser.y[k] << "\n";
     }
-    gp << (i ? ", " : "") << quote(file) << " using 1:2 with " << ser.style << " title " << quote(ser.title);
+    gp << (i ? ", " : "") << quote(file) << " using 1:2 with " << ser.style << " title "
+       << quote(ser.title);
   }
   gp << "\n";
 }
@@ -65,19 +68,25 @@ struct TempDir {
 
 }  // namespace
 
-std::string gnuplot_terminal(const std::string& path, int w, int h, bool enhanced, const std::string& what) {
+std::string gnuplot_terminal(const std::string& path, int w, int h, bool enhanced,
+                             const std::string& what) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const std::string mode = enhanced ? " enhanced" : " noenhanced";
   std::ostringstream os;
-  if (ext == ".png") os << "set terminal pngcairo size " << w << "," << h << mode << " font 'Sans,10'\n";
-  else if (ext == ".svg") os << "set terminal svg size " << w << "," << h << mode << " font 'Sans,10' background rgb 'white'\n";
-  else fail(what, " ", path, ": expected a file name ending in .png or .svg");
+  if (ext == ".png")
+    os << "set terminal pngcairo size " << w << "," << h << mode << " font 'Sans,10'\n";
+  else if (ext == ".svg")
+    os << "set terminal svg size " << w << "," << h << mode
+       << " font 'Sans,10' background rgb 'white'\n";
+  else
+    fail(what, " ", path, ": expected a file name ending in .png or .svg");
   return os.str();
 }
 
 std::string gnuplot_temp_output(const std::string& path) {
-  return path + ".tmp." + std::to_string(::getpid()) + std::filesystem::path(path).extension().string();
+  return path + ".tmp." + std::to_string(::getpid()) +
+         std::filesystem::path(path).extension().string();
 }
 
 void render_with_gnuplot(const std::string& script, const std::string& tmp, const std::string& path,
@@ -86,12 +95,15 @@ void render_with_gnuplot(const std::string& script, const std::string& tmp, cons
   if (target.has_parent_path()) make_directories(target.parent_path().string());
   // gnuplot's own messages go to a log file, quoted in the error if it fails.
   const std::string log = (std::filesystem::temp_directory_path() /
-                           ("pdilc-gnuplot-" + std::to_string(::getpid()) + ".log")).string();
+                           ("pdilc-gnuplot-" + std::to_string(::getpid()) + ".log"))
+                              .string();
   FILE* gp = ::popen(("gnuplot 2>" + log).c_str(), "w");
-  require(gp != nullptr, what, " ", path, ": cannot start gnuplot (is package gnuplot-nox installed?)");
+  require(gp != nullptr, what, " ", path,
+          ": cannot start gnuplot (is package gnuplot-nox installed?)");
   const std::size_t written = std::fwrite(script.data(), 1, script.size(), gp);
   const int status = ::pclose(gp);
-  const bool ok = written == script.size() && status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  const bool ok =
+      written == script.size() && status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
   std::error_code ec;
   std::string first_message;
   if (!ok) {
@@ -103,7 +115,8 @@ void render_with_gnuplot(const std::string& script, const std::string& tmp, cons
   std::filesystem::remove(log, ec);
   if (!ok || !std::filesystem::exists(tmp) || std::filesystem::file_size(tmp) == 0) {
     std::filesystem::remove(tmp, ec);
-    fail(what, " ", path, ": gnuplot failed (exit status ", (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1,
+    fail(what, " ", path, ": gnuplot failed (exit status ",
+         (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1,
          first_message.empty() ? "" : ": ", first_message, "; is package gnuplot-nox installed?)");
   }
   std::filesystem::rename(tmp, path, ec);
@@ -124,11 +137,14 @@ void plot_stack_to_file(const std::vector<PlotSpec>& panels, const std::string& 
   require(!panels.empty(), path, ": nothing to plot");
   TempDir tmp;
   const std::string tmp_out = gnuplot_temp_output(path);
-  const int height = panels.size() == 1 ? height_per_panel : height_per_panel * static_cast<int>(panels.size());
+  const int height =
+      panels.size() == 1 ? height_per_panel : height_per_panel * static_cast<int>(panels.size());
   std::ostringstream gp;
-  gp << gnuplot_terminal(path, width, height, true, "figure") << "set output " << quote(tmp_out) << "\n";
+  gp << gnuplot_terminal(path, width, height, true, "figure") << "set output " << quote(tmp_out)
+     << "\n";
   if (panels.size() > 1) gp << "set multiplot layout " << panels.size() << ",1\n";
-  for (std::size_t i = 0; i < panels.size(); ++i) panel_script(panels[i], tmp.path, static_cast<int>(i), gp);
+  for (std::size_t i = 0; i < panels.size(); ++i)
+    panel_script(panels[i], tmp.path, static_cast<int>(i), gp);
   if (panels.size() > 1) gp << "unset multiplot\n";
   gp << "set output\n";
   render_with_gnuplot(gp.str(), tmp_out, path, "figure");

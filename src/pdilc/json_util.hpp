@@ -21,11 +21,14 @@ inline nlohmann::json finite_array(const std::vector<double>& v, const std::stri
 
 // Throws if any number anywhere in `j` is not finite.
 inline void require_finite_json(const nlohmann::json& j, const std::string& path = "$") {
-  if (j.is_number_float()) finite_value(j.get<double>(), path);
+  if (j.is_number_float())
+    finite_value(j.get<double>(), path);
   else if (j.is_object())
-    for (auto it = j.begin(); it != j.end(); ++it) require_finite_json(it.value(), path + "." + it.key());
+    for (auto it = j.begin(); it != j.end(); ++it)
+      require_finite_json(it.value(), path + "." + it.key());
   else if (j.is_array())
-    for (std::size_t i = 0; i < j.size(); ++i) require_finite_json(j[i], path + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < j.size(); ++i)
+      require_finite_json(j[i], path + "[" + std::to_string(i) + "]");
 }
 
 }  // namespace pdilc

@@ -8,7 +8,8 @@
 namespace pdilc {
 
 std::vector<double> markov_parameters(const AxisLoop& loop, Architecture arch, int count) {
-  const auto h = learned_signal_loop(loop, arch).impulse_response(static_cast<std::size_t>(count) + 1);
+  const auto h =
+      learned_signal_loop(loop, arch).impulse_response(static_cast<std::size_t>(count) + 1);
   return std::vector<double>(h.begin() + 1, h.end());
 }
 
@@ -17,7 +18,8 @@ int LearningRun::iterations_to_converge(double fraction) const {
   const double final_value = history.back().rms_contour;
   int last_outside = -1;
   for (const auto& r : history)
-    if (std::abs(r.rms_contour - final_value) > fraction * std::abs(final_value)) last_outside = r.iteration;
+    if (std::abs(r.rms_contour - final_value) > fraction * std::abs(final_value))
+      last_outside = r.iteration;
   return last_outside + 1;
 }
 
@@ -39,7 +41,7 @@ struct Workspace {
   std::vector<double> table[2];     // learned signal / table per axis, applied in the next trial
   std::vector<double> previous[2];  // the table applied in the last accepted trial
   std::vector<double> err_grid;     // errors on the learning grid
-  std::vector<double> applied[2]; // time signal applied (PDILC lookups)
+  std::vector<double> applied[2];   // time signal applied (PDILC lookups)
 };
 
 bool finite_record(const IterationRecord& r) {
@@ -54,16 +56,21 @@ std::string divergence_cause(const TrialRunner& runner, const LearningSetup& s) 
   for (int a = 0; a < 2; ++a) {
     const auto h = markov_parameters(runner.axis(a).linear_loop(), s.architecture, s.lead);
     const double p = h[static_cast<std::size_t>(s.lead) - 1];
-    const double diag = std::abs(s.q.is_scalar() ? s.q.scalar() * (1.0 - s.coeffs[a].a * p -
-                                                   (s.lead > 1 ? s.coeffs[a].b * h[static_cast<std::size_t>(s.lead) - 2] : 0.0))
-                                                 : 1.0 - s.coeffs[a].a * p);
+    const double diag = std::abs(
+        s.q.is_scalar()
+            ? s.q.scalar() *
+                  (1.0 - s.coeffs[a].a * p -
+                   (s.lead > 1 ? s.coeffs[a].b * h[static_cast<std::size_t>(s.lead) - 2] : 0.0))
+            : 1.0 - s.coeffs[a].a * p);
     if (diag > 1.0) {
-      os << " axis " << Stage::axis_name(a) << ": h(" << s.lead << ") = " << p << " gives |q(1 - a h(m) - b h(m-1))| = "
-         << diag << " > 1, condition (23) fails;";
+      os << " axis " << Stage::axis_name(a) << ": h(" << s.lead << ") = " << p
+         << " gives |q(1 - a h(m) - b h(m-1))| = " << diag << " > 1, condition (23) fails;";
       any = true;
     }
   }
-  if (!any) os << " condition (23) holds on the diagonal, so this is a learning transient that grows (the 2-norm or the frequency-domain bound exceeds 1);";
+  if (!any)
+    os << " condition (23) holds on the diagonal, so this is a learning transient that grows (the "
+          "2-norm or the frequency-domain bound exceeds 1);";
   os << " run `pdilc analyze` with the same options";
   return os.str();
 }
@@ -79,7 +86,8 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
   const int master = s.master, slave = 1 - s.master;
   const std::size_t M = learning ? s.grid_points : 0;
   if (learning) {
-    require(pdilc || M == n, "learning setup was resolved for ", M, " samples, the trajectory has ", n);
+    require(pdilc || M == n, "learning setup was resolved for ", M, " samples, the trajectory has ",
+            n);
     for (int a = 0; a < 2; ++a) {
       ws.table[a].assign(M, 0.0);
       ws.previous[a].assign(M, 0.0);
@@ -103,14 +111,15 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
   for (int j = 0; j <= total; ++j) {
     const bool with_contour = opt.contour_each_iteration || j == 0 || j == total;
     // Per-sample contour errors only where a trace is kept (first and last trial).
-    const ContourMode mode = (j == 0 && opt.keep_first_trial) || j == total ? ContourMode::per_sample
-                             : with_contour                                 ? ContourMode::rms
-                                                                            : ContourMode::none;
+    const ContourMode mode = (j == 0 && opt.keep_first_trial) || j == total
+                                 ? ContourMode::per_sample
+                             : with_contour ? ContourMode::rms
+                                            : ContourMode::none;
     const bool have_signal = j > 0;
     try {
       if (!pdilc) {
-        runner.run(have_signal ? ws.table[0].data() : nullptr, have_signal ? ws.table[1].data() : nullptr,
-                   s.architecture, trace, mode);
+        runner.run(have_signal ? ws.table[0].data() : nullptr,
+                   have_signal ? ws.table[1].data() : nullptr, s.architecture, trace, mode);
       } else {
         AxisTrace& tm = master == 0 ? trace.x : trace.y;
         AxisTrace& ts = master == 0 ? trace.y : trace.x;
@@ -118,11 +127,14 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
         if (have_signal)
           lookup_position_table(s.grid, ws.table[master].data(), s.master_ref_positions.data(), n,
                                 ws.applied[master].data());
-        runner.run_axis(master, have_signal ? ws.applied[master].data() : nullptr, s.architecture, tm);
+        runner.run_axis(master, have_signal ? ws.applied[master].data() : nullptr, s.architecture,
+                        tm);
         // Slave: its table looked up at the master position measured at each sample (causal).
         if (have_signal)
-          lookup_position_table(s.grid, ws.table[slave].data(), tm.y.data(), n, ws.applied[slave].data());
-        runner.run_axis(slave, have_signal ? ws.applied[slave].data() : nullptr, s.architecture, ts);
+          lookup_position_table(s.grid, ws.table[slave].data(), tm.y.data(), n,
+                                ws.applied[slave].data());
+        runner.run_axis(slave, have_signal ? ws.applied[slave].data() : nullptr, s.architecture,
+                        ts);
         runner.finish(trace, mode);
       }
     } catch (const Error& e) {
@@ -130,7 +142,8 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
       stop_diverged("diverged at iteration " + std::to_string(j) + ": " + e.what());
       break;
     }
-    IterationRecord rec{j, trace.rms_x, trace.rms_y, with_contour ? trace.rms_contour : 0.0, with_contour};
+    IterationRecord rec{j, trace.rms_x, trace.rms_y, with_contour ? trace.rms_contour : 0.0,
+                        with_contour};
     if (j == 0) fb_record = rec;
     const double bound = s.divergence_factor;
     if (!finite_record(rec) ||
@@ -167,7 +180,8 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
         e = ws.err_grid.data();
       }
       if (pdilc)
-        position_learning_update(ws.table[a].data(), e, M, s.lead, s.coeffs[a], s.q, ws.previous[a].data());
+        position_learning_update(ws.table[a].data(), e, M, s.lead, s.coeffs[a], s.q,
+                                 ws.previous[a].data());
       else
         learning_update(ws.table[a].data(), e, M, s.lead, s.coeffs[a], s.q, ws.previous[a].data());
       ws.table[a].swap(ws.previous[a]);  // previous now holds the table applied in trial j
@@ -178,7 +192,8 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
   if (learning && run.status == RunStatus::completed)
     for (int a = 0; a < 2; ++a) run.learned[a] = ws.table[a];
   // A run stopped early (divergence, callback) kept a trial without its per-sample contour.
-  if (run.last.contour.empty() && !run.last.x.y.empty()) runner.finish(run.last, ContourMode::per_sample);
+  if (run.last.contour.empty() && !run.last.x.y.empty())
+    runner.finish(run.last, ContourMode::per_sample);
   return run;
 }
 

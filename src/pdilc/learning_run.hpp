@@ -33,10 +33,10 @@ struct RunOptions {
 
 struct LearningRun {
   RunStatus status = RunStatus::completed;
-  std::string message;                 // why it stopped, for a diverged run
-  std::vector<IterationRecord> history; // iteration 0 (feedback only) first
-  TrialTrace first;                    // iteration 0
-  TrialTrace last;                     // the last completed trial
+  std::string message;                   // why it stopped, for a diverged run
+  std::vector<IterationRecord> history;  // iteration 0 (feedback only) first
+  TrialTrace first;                      // iteration 0
+  TrialTrace last;                       // the last completed trial
   // The learned signal of each axis applied in the last trial: time-indexed (TDILC, N samples)
   // or indexed by the nodes of `grid` (PDILC). Empty for feedback only.
   std::vector<double> learned[2];

@@ -17,9 +17,12 @@ ControllerKind parse_controller(const std::string& name) {
 
 const char* to_string(ControllerKind c) {
   switch (c) {
-    case ControllerKind::fb: return "fb";
-    case ControllerKind::tdilc: return "tdilc";
-    case ControllerKind::pdilc: return "pdilc";
+    case ControllerKind::fb:
+      return "fb";
+    case ControllerKind::tdilc:
+      return "tdilc";
+    case ControllerKind::pdilc:
+      return "pdilc";
   }
   return "?";
 }
@@ -27,16 +30,20 @@ const char* to_string(ControllerKind c) {
 void LearningSettings::validate() const {
   if (controller == ControllerKind::fb) return;
   require(iterations > 0, "--iterations ", iterations, ": expected at least 1 learning iteration");
-  require(lead >= 1, "--lead ", lead, ": expected >= 1 (learning from e(k+m), m >= 1; m = 0 cannot "
+  require(lead >= 1, "--lead ", lead,
+          ": expected >= 1 (learning from e(k+m), m >= 1; m = 0 cannot "
           "converge on a strictly proper loop)");
   require(master == 0 || master == 1, "--master: expected x or y");
-  if (dx_um) require(std::isfinite(*dx_um) && *dx_um > 0.0, "--dx ", *dx_um, ": expected a position sampling distance > 0 [µm]");
+  if (dx_um)
+    require(std::isfinite(*dx_um) && *dx_um > 0.0, "--dx ", *dx_um,
+            ": expected a position sampling distance > 0 [µm]");
   require(std::isfinite(divergence_factor) && divergence_factor > 1.0, "divergence factor ",
           divergence_factor, ": expected > 1");
   if (gains_x) gains_x->validate("learning gains x");
   if (gains_y) gains_y->validate("learning gains y");
   if (q.kind == QFilterSpec::Kind::forgetting)
-    require(q.forgetting > 0.0 && q.forgetting <= 1.0, "--q forget:", q.forgetting, ": expected 0 < F <= 1");
+    require(q.forgetting > 0.0 && q.forgetting <= 1.0, "--q forget:", q.forgetting,
+            ": expected 0 < F <= 1");
 }
 
 namespace {
@@ -55,8 +62,9 @@ void require_monotonic_master(const Trajectory& tr, int master) {
   const char* other = master == 0 ? "y" : "x";
   const std::size_t n = tr.size();
   const double travel = xm.back() - xm.front();
-  require(travel > 0.0, "PDILC: the master ", mname, " ends at ", xm.back(), " µm, not beyond its start ",
-          xm.front(), " µm: PDILC needs a master that moves forward; choose --master ", other,
+  require(travel > 0.0, "PDILC: the master ", mname, " ends at ", xm.back(),
+          " µm, not beyond its start ", xm.front(),
+          " µm: PDILC needs a master that moves forward; choose --master ", other,
           " or use --controller tdilc");
   const double tol = 1e-9 * std::max(1.0, std::abs(travel));
   for (std::size_t k = 1; k < n; ++k) {
@@ -64,15 +72,17 @@ void require_monotonic_master(const Trajectory& tr, int master) {
       std::size_t k1 = k;
       while (k1 + 1 < n && xm[k1 + 1] < xm[k1] - tol) ++k1;
       fail("PDILC: the master ", mname, " reverses ", span(tr, k - 1, k1), " (it moves back by ",
-           xm[k - 1] - xm[k1], " µm): PDILC needs a master that moves monotonically; choose --master ",
-           other, " or use --controller tdilc");
+           xm[k - 1] - xm[k1],
+           " µm): PDILC needs a master that moves monotonically; choose --master ", other,
+           " or use --controller tdilc");
     }
   }
 }
 
 }  // namespace
 
-LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr, const LearningSettings& s) {
+LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr,
+                               const LearningSettings& s) {
   s.validate();
   LearningSetup L;
   L.controller = s.controller;
@@ -111,7 +121,8 @@ LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr, const L
     // describe (linear between neighbours, and up to the master's end point past the last
     // node); where it does not, the slave moves while the master is (nearly) still, and a
     // position-indexed table cannot represent it.
-    const double yrange = *std::max_element(ys.begin(), ys.end()) - *std::min_element(ys.begin(), ys.end());
+    const double yrange =
+        *std::max_element(ys.begin(), ys.end()) - *std::min_element(ys.begin(), ys.end());
     const double tol = 1e-3 + 1e-4 * yrange;  // [µm]
     const auto contour_at = [&](double x) {
       const std::size_t c = L.grid.cell(x);
@@ -156,8 +167,8 @@ std::string LearningSetup::describe() const {
   os.precision(6);
   os << to_string(controller);
   if (controller == ControllerKind::fb) return os.str();
-  os << ", " << to_string(architecture) << " architecture, lead m = " << lead << ", Q = "
-     << q.spec().to_string();
+  os << ", " << to_string(architecture) << " architecture, lead m = " << lead
+     << ", Q = " << q.spec().to_string();
   if (controller == ControllerKind::pdilc)
     os << ", master " << (master == 0 ? "x" : "y") << ", dx = " << step << " µm (" << grid_points
        << " nodes)";

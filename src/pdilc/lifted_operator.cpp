@@ -8,7 +8,6 @@
 
 namespace pdilc {
 
-
 LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setup, int axis,
                                  std::size_t samples)
     : loop_(loop), arch_(setup.architecture) {

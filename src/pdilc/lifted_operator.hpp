@@ -26,7 +26,6 @@
 
 namespace pdilc {
 
-
 // The iteration matrix G of one axis and its building blocks, matrix-free. A workspace: holds
 // scratch buffers, so use one per thread (construction is O(N)).
 class LiftedIteration {

@@ -55,8 +55,8 @@ struct LoopState {
 // r: what the PID compares with [µm]; uff: added to the PID output (nullptr: none);
 // y [µm] and u [input units] receive n samples each.
 template <class Plant>
-void run_loop(Plant& plant, const PidCoefficients& c, int delay, const double* r,
-              const double* uff, std::size_t n, double* y, double* u) {
+void run_loop(Plant& plant, const PidCoefficients& c, int delay, const double* r, const double* uff,
+              std::size_t n, double* y, double* u) {
   LoopState<Plant> s{plant, c, static_cast<std::size_t>(delay), r, uff, y, u};
   for (std::size_t k = 0; k < n; ++k) s.step(k);
 }

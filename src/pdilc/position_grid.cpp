@@ -7,7 +7,8 @@
 namespace pdilc {
 
 PositionGrid PositionGrid::covering(double x_begin, double x_end, double dx) {
-  require(std::isfinite(dx) && dx > 0.0, "dx = ", dx, " µm: expected a position sampling distance > 0");
+  require(std::isfinite(dx) && dx > 0.0, "dx = ", dx,
+          " µm: expected a position sampling distance > 0");
   require(std::isfinite(x_begin) && std::isfinite(x_end) && x_end > x_begin,
           "position grid: the master travels from ", x_begin, " to ", x_end,
           " µm: expected a forward move");
@@ -69,7 +70,8 @@ Crossings find_crossings(const PositionGrid& grid, const double* master, std::si
 
 void sample_at_crossings(const Crossings& c, const double* s, double* out) {
   const std::size_t m = c.w.size();
-  for (std::size_t i = 0; i < m; ++i) out[i] = (1.0 - c.w[i]) * s[c.k_lo[i]] + c.w[i] * s[c.k_hi[i]];
+  for (std::size_t i = 0; i < m; ++i)
+    out[i] = (1.0 - c.w[i]) * s[c.k_lo[i]] + c.w[i] * s[c.k_hi[i]];
 }
 
 }  // namespace pdilc

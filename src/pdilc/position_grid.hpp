@@ -20,9 +20,9 @@
 namespace pdilc {
 
 struct PositionGrid {
-  double x0 = 0.0;          // first node [µm]
-  double dx = 1.0;          // position sampling distance Δx [µm], > 0
-  std::size_t nodes = 0;    // number of nodes
+  double x0 = 0.0;        // first node [µm]
+  double dx = 1.0;        // position sampling distance Δx [µm], > 0
+  std::size_t nodes = 0;  // number of nodes
 
   // Nodes from x_begin to the last node <= x_end (at least 2). Throws unless dx > 0, finite,
   // and dx <= x_end - x_begin ("longer than the contour").

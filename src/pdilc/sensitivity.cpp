@@ -7,7 +7,8 @@ namespace pdilc {
 std::complex<double> plant_response(const AxisLoop& l, double w) {
   const std::complex<double> z = std::polar(1.0, w);
   const int n = l.plant.order();
-  const Eigen::MatrixXcd M = z * Eigen::MatrixXcd::Identity(n, n) - l.plant.Ad.cast<std::complex<double>>();
+  const Eigen::MatrixXcd M =
+      z * Eigen::MatrixXcd::Identity(n, n) - l.plant.Ad.cast<std::complex<double>>();
   const Eigen::VectorXcd v = M.partialPivLu().solve(l.plant.Bd.cast<std::complex<double>>());
   std::complex<double> g = (l.plant.C.cast<std::complex<double>>() * v)(0) + l.plant.D / z;
   return g * std::pow(z, -l.delay_samples);
@@ -20,7 +21,9 @@ std::complex<double> pid_response(const AxisLoop& l, double w) {
 }
 
 SensitivityPeak sensitivity_peak(const AxisLoop& l) {
-  const auto mag = [&](double w) { return 1.0 / std::abs(1.0 + plant_response(l, w) * pid_response(l, w)); };
+  const auto mag = [&](double w) {
+    return 1.0 / std::abs(1.0 + plant_response(l, w) * pid_response(l, w));
+  };
   SensitivityPeak p;
   const int grid = 600;
   const double w0 = 1e-5, w1 = M_PI;
@@ -36,8 +39,10 @@ SensitivityPeak sensitivity_peak(const AxisLoop& l) {
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   for (int it = 0; it < 40; ++it) {
     const double c = b - g * (b - a), d = a + g * (b - a);
-    if (mag(c) > mag(d)) b = d;
-    else a = c;
+    if (mag(c) > mag(d))
+      b = d;
+    else
+      a = c;
   }
   const double wr = 0.5 * (a + b);
   if (mag(wr) > p.ms) p.ms = mag(wr), best_w = wr;

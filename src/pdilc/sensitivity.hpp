@@ -15,9 +15,9 @@ std::complex<double> plant_response(const AxisLoop& loop, double w);
 std::complex<double> pid_response(const AxisLoop& loop, double w);
 
 struct SensitivityPeak {
-  double ms = 0.0;        // max_w |S(e^{jw})|
-  double w_peak = 0.0;    // where [rad/sample]
-  double f_peak_hz = 0.0; // where [Hz]
+  double ms = 0.0;         // max_w |S(e^{jw})|
+  double w_peak = 0.0;     // where [rad/sample]
+  double f_peak_hz = 0.0;  // where [Hz]
 };
 // Sweeps (0, pi] on a log grid and refines the largest value by golden section.
 SensitivityPeak sensitivity_peak(const AxisLoop& loop);

@@ -86,9 +86,12 @@ double TomlTable::number(const std::string& key) const {
   if (!has(key)) fail_at(key, "missing (expected a number)");
   const auto& v = table_->at(key);
   double x = 0.0;
-  if (v.is_integer()) x = static_cast<double>(v.as_integer());
-  else if (v.is_floating()) x = v.as_floating();
-  else fail_at(key, "expected a number, got " + type_name(v));
+  if (v.is_integer())
+    x = static_cast<double>(v.as_integer());
+  else if (v.is_floating())
+    x = v.as_floating();
+  else
+    fail_at(key, "expected a number, got " + type_name(v));
   if (!std::isfinite(x)) fail_at(key, "expected a finite number, got " + std::to_string(x));
   return x;
 }
@@ -132,10 +135,14 @@ std::vector<double> TomlTable::numbers(const std::string& key) const {
   for (size_t i = 0; i < arr.size(); ++i) {
     const auto& e = arr[i];
     double x = 0.0;
-    if (e.is_integer()) x = static_cast<double>(e.as_integer());
-    else if (e.is_floating()) x = e.as_floating();
-    else fail(toml_where(e), ": ", field(key), "[", i, "]: expected a number, got ", type_name(e));
-    if (!std::isfinite(x)) fail(toml_where(e), ": ", field(key), "[", i, "]: expected a finite number");
+    if (e.is_integer())
+      x = static_cast<double>(e.as_integer());
+    else if (e.is_floating())
+      x = e.as_floating();
+    else
+      fail(toml_where(e), ": ", field(key), "[", i, "]: expected a number, got ", type_name(e));
+    if (!std::isfinite(x))
+      fail(toml_where(e), ": ", field(key), "[", i, "]: expected a finite number");
     out.push_back(x);
   }
   return out;

@@ -38,7 +38,9 @@ class TomlTable {
   std::optional<TomlTable> optional_table(const std::string& key) const;
   TomlTable table(const std::string& key) const;  // required
 
-  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string field(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   [[noreturn]] void fail_at(const std::string& key, const std::string& what) const;
   const TomlValue& value() const { return *table_; }
 

@@ -9,14 +9,17 @@
 namespace pdilc {
 
 void MotionProfile::validate(const std::string& where) const {
-  require(std::isfinite(length_um) && length_um > 0.0, where, ".length_um = ", length_um, ": expected > 0");
-  require(std::isfinite(speed_um_s) && speed_um_s > 0.0, where, ".speed_um_s = ", speed_um_s, ": expected > 0");
-  require(std::isfinite(accel_time_s) && accel_time_s > 0.0, where, ".accel_time_s = ", accel_time_s,
+  require(std::isfinite(length_um) && length_um > 0.0, where, ".length_um = ", length_um,
           ": expected > 0");
-  require(std::isfinite(dwell_s) && dwell_s >= 0.0, where, ".dwell_s = ", dwell_s, ": expected >= 0");
-  require(speed_um_s * accel_time_s <= length_um, where, ": the two ramps cover speed*accel_time = ",
-          speed_um_s * accel_time_s, " µm, more than length_um = ", length_um,
-          ": expected a lower speed or a shorter ramp");
+  require(std::isfinite(speed_um_s) && speed_um_s > 0.0, where, ".speed_um_s = ", speed_um_s,
+          ": expected > 0");
+  require(std::isfinite(accel_time_s) && accel_time_s > 0.0, where,
+          ".accel_time_s = ", accel_time_s, ": expected > 0");
+  require(std::isfinite(dwell_s) && dwell_s >= 0.0, where, ".dwell_s = ", dwell_s,
+          ": expected >= 0");
+  require(speed_um_s * accel_time_s <= length_um, where,
+          ": the two ramps cover speed*accel_time = ", speed_um_s * accel_time_s,
+          " µm, more than length_um = ", length_um, ": expected a lower speed or a shorter ramp");
 }
 
 double MotionProfile::duration_s() const {

@@ -26,12 +26,12 @@ struct Trajectory {
 // accel_time_s shaped by the cubic smooth step 3s^2 - 2s^3 (so acceleration is continuous and
 // zero at both ends of the ramp), cruise, the mirror-image ramp down, dwell.
 struct MotionProfile {
-  double length_um = 2000.0;   // master travel [µm]
-  double speed_um_s = 200.0;   // cruise speed [µm/s]
-  double accel_time_s = 1.0;   // duration of each velocity ramp [s]
-  double dwell_s = 0.5;        // rest before and after the move [s]
+  double length_um = 2000.0;  // master travel [µm]
+  double speed_um_s = 200.0;  // cruise speed [µm/s]
+  double accel_time_s = 1.0;  // duration of each velocity ramp [s]
+  double dwell_s = 0.5;       // rest before and after the move [s]
   void validate(const std::string& where) const;
-  double duration_s() const;   // whole trajectory [s]
+  double duration_s() const;  // whole trajectory [s]
   // Position, velocity and acceleration at time t [µm, µm/s, µm/s^2].
   void eval(double t, double& x, double& v, double& a) const;
 };

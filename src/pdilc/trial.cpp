@@ -25,7 +25,8 @@ TrialRunner::TrialRunner(const Stage& stage, const Trajectory& trajectory, Integ
     : TrialRunner(AxisSimulator(stage.x, stage.ts_s, integrator, "x", cvode),
                   AxisSimulator(stage.y, stage.ts_s, integrator, "y", cvode), trajectory) {}
 
-TrialRunner::TrialRunner(const AxisSimulator& x, const AxisSimulator& y, const Trajectory& trajectory)
+TrialRunner::TrialRunner(const AxisSimulator& x, const AxisSimulator& y,
+                         const Trajectory& trajectory)
     : x_(x),
       y_(y),
       trajectory_(std::make_shared<const Trajectory>(trajectory)),
@@ -45,12 +46,15 @@ namespace {
 
 // What the loop of one axis reads: the PID's reference (r, or r + l in the serial
 // architecture) and the feedforward (l in the parallel architecture).
-AxisRun prepare(const std::vector<double>& ref, const double* l, Architecture arch, AxisTrace& out) {
+AxisRun prepare(const std::vector<double>& ref, const double* l, Architecture arch,
+                AxisTrace& out) {
   const std::size_t n = ref.size();
   if (out.r.size() != n) out.r = ref;  // the reference never changes for a runner
   out.y.resize(n), out.e.resize(n), out.u.resize(n);
-  if (l) out.l.assign(l, l + n);
-  else out.l.clear();
+  if (l)
+    out.l.assign(l, l + n);
+  else
+    out.l.clear();
   if (l && arch == Architecture::serial) {
     // The PID sees r + l; the error is still measured against r.
     out.scratch.resize(n);
@@ -61,7 +65,8 @@ AxisRun prepare(const std::vector<double>& ref, const double* l, Architecture ar
 }
 
 // e = r - y, and the check that the run stayed finite; the RMS of e.
-double errors(const std::vector<double>& ref, AxisTrace& out, const AxisSimulator& sim, const Trajectory& tr) {
+double errors(const std::vector<double>& ref, AxisTrace& out, const AxisSimulator& sim,
+              const Trajectory& tr) {
   const std::size_t n = ref.size();
   double ss = 0.0, guard = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
@@ -73,8 +78,8 @@ double errors(const std::vector<double>& ref, AxisTrace& out, const AxisSimulato
   if (!std::isfinite(ss) || !std::isfinite(guard)) {
     std::size_t k = 0;
     while (k < n && std::isfinite(out.y[k]) && std::isfinite(out.u[k])) ++k;
-    fail(sim.name(), ": the simulation produced a non-finite value at sample ", k, " (t = ", tr.t[std::min(k, n - 1)],
-         " s): the loop or the learned signal has diverged");
+    fail(sim.name(), ": the simulation produced a non-finite value at sample ", k,
+         " (t = ", tr.t[std::min(k, n - 1)], " s): the loop or the learned signal has diverged");
   }
   return n ? std::sqrt(ss / static_cast<double>(n)) : 0.0;
 }

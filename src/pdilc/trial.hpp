@@ -11,13 +11,12 @@
 
 namespace pdilc {
 
-
 struct AxisTrace {
-  std::vector<double> r;  // reference [µm]
-  std::vector<double> y;  // measured output [µm]
-  std::vector<double> e;  // tracking error r - y [µm]
-  std::vector<double> u;  // controller output (PID + feedforward) [input units]
-  std::vector<double> l;  // learned signal applied in this trial (empty: none)
+  std::vector<double> r;        // reference [µm]
+  std::vector<double> y;        // measured output [µm]
+  std::vector<double> e;        // tracking error r - y [µm]
+  std::vector<double> u;        // controller output (PID + feedforward) [input units]
+  std::vector<double> l;        // learned signal applied in this trial (empty: none)
   std::vector<double> scratch;  // reference the PID sees in the serial architecture
   double error_rms = 0.0;       // RMS of e [µm]
   double rms_e() const;
@@ -25,7 +24,7 @@ struct AxisTrace {
 
 struct TrialTrace {
   AxisTrace x, y;
-  std::vector<double> contour;  // exact signed contour error [µm]
+  std::vector<double> contour;                         // exact signed contour error [µm]
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;  // [µm]
 };
 

@@ -32,7 +32,8 @@ std::string format_history_table(const LearningRun& run) {
   for (const auto& r : run.history) {
     if (!shown(r.iteration, last)) continue;
     os << fixed(r.iteration, 10, 0) << fixed(r.rms_x, 13, 4) << fixed(r.rms_y, 13, 4)
-       << (r.has_contour ? fixed(r.rms_contour, 19, 4) : std::string("                  -")) << "\n";
+       << (r.has_contour ? fixed(r.rms_contour, 19, 4) : std::string("                  -"))
+       << "\n";
   }
   return os.str();
 }
@@ -77,24 +78,32 @@ void write_trial_csv(const std::string& path, const Trajectory& tr, const TrialT
                      const ContourErrors* est, const std::string& comment) {
   const std::size_t n = tr.size();
   const std::vector<double> none(n, 0.0);
-  const auto l = [&](const AxisTrace& a) -> const std::vector<double>* { return a.l.empty() ? &none : &a.l; };
-  std::vector<std::string> header{"t",   "x_ref", "x", "x_err", "x_u", "x_learned",
-                                  "y_ref", "y",   "y_err", "y_u", "y_learned", "contour"};
-  std::vector<const std::vector<double>*> cols{&tr.t,   &t.x.r, &t.x.y, &t.x.e, &t.x.u, l(t.x),
-                                               &t.y.r,  &t.y.y, &t.y.e, &t.y.u, l(t.y), &t.contour};
+  const auto l = [&](const AxisTrace& a) -> const std::vector<double>* {
+    return a.l.empty() ? &none : &a.l;
+  };
+  std::vector<std::string> header{"t",     "x_ref", "x",     "x_err", "x_u",       "x_learned",
+                                  "y_ref", "y",     "y_err", "y_u",   "y_learned", "contour"};
+  std::vector<const std::vector<double>*> cols{&tr.t,  &t.x.r, &t.x.y, &t.x.e, &t.x.u, l(t.x),
+                                               &t.y.r, &t.y.y, &t.y.e, &t.y.u, l(t.y), &t.contour};
   if (est) {
-    header.insert(header.end(), {"contour_koren_linear", "contour_koren_circular", "contour_yeh_hsu"});
+    header.insert(header.end(),
+                  {"contour_koren_linear", "contour_koren_circular", "contour_yeh_hsu"});
     cols.insert(cols.end(), {&est->koren_linear, &est->koren_circular, &est->yeh_hsu});
   }
   write_csv(path, header, cols,
-            comment + "\nunits: t [s]; positions, errors and contour errors [µm]; u and learned "
-                      "signals [input units] (serial architecture: learned signals [µm] added to the reference)");
+            comment +
+                "\nunits: t [s]; positions, errors and contour errors [µm]; u and learned "
+                "signals [input units] (serial architecture: learned signals [µm] added to the "
+                "reference)");
 }
 
 void write_run_outputs(const std::string& dir, const Stage& stage, const Trajectory& tr,
                        const LearningSetup& setup, const LearningRun& run) {
-  const std::string what = "pdilc " + setup.describe() + "; stage " + stage.name + "; trajectory " + tr.name;
-  if (!run.first.x.y.empty()) write_trial_csv(dir + "/trial_first.csv", tr, run.first, nullptr, what + "\niteration 0 (feedback only)");
+  const std::string what =
+      "pdilc " + setup.describe() + "; stage " + stage.name + "; trajectory " + tr.name;
+  if (!run.first.x.y.empty())
+    write_trial_csv(dir + "/trial_first.csv", tr, run.first, nullptr,
+                    what + "\niteration 0 (feedback only)");
   write_trial_csv(dir + "/trial_last.csv", tr, run.last, nullptr,
                   what + "\niteration " + std::to_string(run.history.back().iteration));
   std::vector<double> it, rx, ry, rc;
@@ -104,8 +113,8 @@ void write_run_outputs(const std::string& dir, const Stage& stage, const Traject
     ry.push_back(r.rms_y);
     rc.push_back(r.has_contour ? r.rms_contour : 0.0);
   }
-  write_csv(dir + "/history.csv", {"iteration", "rms_x", "rms_y", "rms_contour"}, {&it, &rx, &ry, &rc},
-            what + "\nunits: µm (rms_contour 0 where it was not computed)");
+  write_csv(dir + "/history.csv", {"iteration", "rms_x", "rms_y", "rms_contour"},
+            {&it, &rx, &ry, &rc}, what + "\nunits: µm (rms_contour 0 where it was not computed)");
   if (setup.controller == ControllerKind::fb) return;
   for (int a = 0; a < 2; ++a) {
     const std::string axis = Stage::axis_name(a);
@@ -120,7 +129,9 @@ void write_run_outputs(const std::string& dir, const Stage& stage, const Traject
     }
     write_csv(dir + "/learned_" + axis + ".csv", {index_name, "learned"}, {&index, &run.learned[a]},
               what + "\nlearned signal of axis " + axis + " applied in the last trial; index " +
-                  (setup.controller == ControllerKind::tdilc ? "t [s]" : "master position [µm], zero-order hold per cell"));
+                  (setup.controller == ControllerKind::tdilc
+                       ? "t [s]"
+                       : "master position [µm], zero-order hold per cell"));
   }
 }
 

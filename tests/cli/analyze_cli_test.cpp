@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "../cli_runner.hpp"
 #include "pdilc/convergence.hpp"
 #include "plants/stage_file.hpp"
 
@@ -15,30 +16,10 @@ using namespace pdilc;
 
 namespace {
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
+using Run = test::CliResult;
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-Run run_cli(const std::string& args) {
-  const std::string dir = PDILC_BINARY_DIR;
-  const std::string out = dir + "/analyze_cli_test.out", err = dir + "/analyze_cli_test.err";
-  const std::string cmd =
-      std::string(PDILC_CLI_PATH) + " analyze " + args + " > " + out + " 2> " + err;
-  const int rc = std::system(cmd.c_str());
-  Run r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+// `pdilc analyze ARGS` (tests/cli_runner.hpp: unique output files, so parallel tests never mix).
+Run run_cli(const std::string& args) { return test::run_cli("analyze " + args); }
 
 }  // namespace
 

@@ -346,7 +346,8 @@ TEST_CASE("PDILC on a grid that differs from the samples against dense matrices"
     REQUIRE(G.col(0).cwiseAbs().maxCoeff() == 0.0);
     // The lead diagonal of Psi P Phi: G_ii = 1 - a d_i for the nodes that learn (i >= 1).
     const double a = s.coeffs[axis].a;
-    const Eigen::VectorXd dd = (Eigen::VectorXd::Ones(G.rows() - 1) - G.diagonal().tail(G.rows() - 1)) / a;
+    const Eigen::VectorXd dd =
+        (Eigen::VectorXd::Ones(G.rows() - 1) - G.diagonal().tail(G.rows() - 1)) / a;
     REQUIRE(dd.minCoeff() >= r.lead_diag_min - 1e-9 * std::abs(r.lead_diag_min));
     REQUIRE(dd.maxCoeff() <= r.lead_diag_max + 1e-9 * std::abs(r.lead_diag_max));
     REQUIRE(r.position_domain);

@@ -1,8 +1,9 @@
 // The learning update (eq. (20)) by hand, and PDILC's position grid against its definition.
+#include "pdilc/learning_law.hpp"
+
 #include <catch2/catch.hpp>
 #include <vector>
 
-#include "pdilc/learning_law.hpp"
 #include "pdilc/position_grid.hpp"
 
 using namespace pdilc;
@@ -74,7 +75,8 @@ TEST_CASE("position grid: zero-order-hold lookup and first-passage sampling", "[
   CHECK(at[4] == 60.0);
 }
 
-TEST_CASE("PDILC reduces to eq. (20) when dx equals the master's travel per sample", "[learning][pdilc]") {
+TEST_CASE("PDILC reduces to eq. (20) when dx equals the master's travel per sample",
+          "[learning][pdilc]") {
   // A master on the grid at every sample: lookup and crossing sampling are the identity, so the
   // position-domain update with a, b computed with dx is the time-domain update with Ts -> dx.
   const double dx = 0.04;
@@ -103,7 +105,10 @@ TEST_CASE("PDILC reduces to eq. (20) when dx equals the master's travel per samp
 }
 
 TEST_CASE("position grid bad inputs", "[learning][pdilc][bad-input]") {
-  REQUIRE_THROWS_WITH(PositionGrid::covering(0, 100, 0.0), Catch::Contains("dx = 0 µm: expected a position sampling distance > 0"));
-  REQUIRE_THROWS_WITH(PositionGrid::covering(0, 100, -1.0), Catch::Contains("expected a position sampling distance > 0"));
-  REQUIRE_THROWS_WITH(PositionGrid::covering(0, 100, 150.0), Catch::Contains("longer than the master's travel"));
+  REQUIRE_THROWS_WITH(PositionGrid::covering(0, 100, 0.0),
+                      Catch::Contains("dx = 0 µm: expected a position sampling distance > 0"));
+  REQUIRE_THROWS_WITH(PositionGrid::covering(0, 100, -1.0),
+                      Catch::Contains("expected a position sampling distance > 0"));
+  REQUIRE_THROWS_WITH(PositionGrid::covering(0, 100, 150.0),
+                      Catch::Contains("longer than the master's travel"));
 }

@@ -1,21 +1,24 @@
 // The sensitivity function of the sampled loop against a simulated steady-state sinusoid.
+#include "pdilc/sensitivity.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
-#include "pdilc/sensitivity.hpp"
 #include "plants/stage_file.hpp"
 
 using namespace pdilc;
 
-TEST_CASE("|S(e^jw)| equals the steady-state error amplitude of the simulated loop", "[sensitivity]") {
+TEST_CASE("|S(e^jw)| equals the steady-state error amplitude of the simulated loop",
+          "[sensitivity]") {
   const Stage& st = builtin_paper_stage();
   for (int a = 0; a < 2; ++a) {
     const AxisLoop loop = AxisLoop::from_axis(st.axis(a), st.ts_s, Stage::axis_name(a));
     for (double f_hz : {0.05, 0.5, 5.0, 50.0}) {
       const double w = 2.0 * M_PI * f_hz * st.ts_s;
       // Long enough for the slowest closed-loop mode (|z| = 0.9997) to die out.
-      const std::size_t n = 80000, tail = static_cast<std::size_t>(std::ceil(20.0 / (f_hz * st.ts_s)));
+      const std::size_t n = 80000,
+                        tail = static_cast<std::size_t>(std::ceil(20.0 / (f_hz * st.ts_s)));
       std::vector<double> r(n), y(n), u(n);
       for (std::size_t k = 0; k < n; ++k) r[k] = std::sin(w * static_cast<double>(k));
       simulate_exact(loop, r.data(), nullptr, n, y.data(), u.data());

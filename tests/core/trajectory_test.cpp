@@ -1,9 +1,10 @@
 // Built-in trajectories (smoothness, rest, master monotonic, y = f(x)) and CSV trajectories.
+#include "pdilc/trajectory.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
 #include "../cli_runner.hpp"
-#include "pdilc/trajectory.hpp"
 
 using namespace pdilc;
 
@@ -37,12 +38,14 @@ TEST_CASE("the master profile is rest-to-rest with continuous acceleration", "[t
   CHECK(maxjump_a < 1.0);
 }
 
-TEST_CASE("built-in contours: y = f(x) sampled along the master, at rest at both ends", "[trajectory]") {
+TEST_CASE("built-in contours: y = f(x) sampled along the master, at rest at both ends",
+          "[trajectory]") {
   for (const auto& tr : {make_triangle(1e-3), make_parabola(1e-3)}) {
     INFO(tr.name);
     REQUIRE(tr.size() > 1000);
     CHECK(tr.t[1] - tr.t[0] == Approx(1e-3).epsilon(1e-12));
-    for (std::size_t k = 0; k < tr.size(); ++k) CHECK(tr.y[k] == Approx(tr.shape->eval(tr.x[k]).f).margin(1e-12));
+    for (std::size_t k = 0; k < tr.size(); ++k)
+      CHECK(tr.y[k] == Approx(tr.shape->eval(tr.x[k]).f).margin(1e-12));
     CHECK(tr.x.front() == 0.0);
     CHECK(tr.y.front() == Approx(0.0).margin(1e-12));
     CHECK(tr.y.back() == Approx(0.0).margin(1e-9));
@@ -80,27 +83,38 @@ TEST_CASE("CSV trajectories: good file and every bad input", "[trajectory][bad-i
     return dir + "/" + name;
   };
   std::string good = "t,x,y\n";
-  for (int k = 0; k < 20; ++k) good += std::to_string(k * 1e-3) + "," + std::to_string(k * 0.5) + "," + std::to_string(k * 0.25) + "\n";
+  for (int k = 0; k < 20; ++k)
+    good += std::to_string(k * 1e-3) + "," + std::to_string(k * 0.5) + "," +
+            std::to_string(k * 0.25) + "\n";
   const auto tr = load_trajectory_csv(write("good.csv", good), 1e-3);
   CHECK(tr.size() == 20);
   CHECK(tr.shape == nullptr);
   CHECK(tr.x[4] == Approx(2.0));
 
   const std::string p1 = write("header.csv", "time,x,y\n0,0,0\n");
-  REQUIRE_THROWS_WITH(load_trajectory_csv(p1, 1e-3), Catch::Contains(p1 + ":1: header is \"time,x,y\": expected exactly \"t,x,y\""));
+  REQUIRE_THROWS_WITH(
+      load_trajectory_csv(p1, 1e-3),
+      Catch::Contains(p1 + ":1: header is \"time,x,y\": expected exactly \"t,x,y\""));
   const std::string p2 = write("malformed.csv", "t,x,y\n0,0,0\n0.001,abc,0\n");
-  REQUIRE_THROWS_WITH(load_trajectory_csv(p2, 1e-3), Catch::Contains(p2 + ":3: column x: \"abc\" is not a number"));
+  REQUIRE_THROWS_WITH(load_trajectory_csv(p2, 1e-3),
+                      Catch::Contains(p2 + ":3: column x: \"abc\" is not a number"));
   const std::string p3 = write("nan.csv", "t,x,y\n0,0,0\n0.001,nan,0\n");
-  REQUIRE_THROWS_WITH(load_trajectory_csv(p3, 1e-3), Catch::Contains(p3 + ":3: column x: nan: expected a finite number"));
+  REQUIRE_THROWS_WITH(load_trajectory_csv(p3, 1e-3),
+                      Catch::Contains(p3 + ":3: column x: nan: expected a finite number"));
   std::string nonuniform = good;
   nonuniform.replace(nonuniform.find("0.005000"), 8, "0.005500");
   const std::string p4 = write("nonuniform.csv", nonuniform);
-  REQUIRE_THROWS_WITH(load_trajectory_csv(p4, 1e-3), Catch::Contains(p4 + ":7: column t: step") && Catch::Contains("expected a uniform step of 0.001 s"));
+  REQUIRE_THROWS_WITH(load_trajectory_csv(p4, 1e-3),
+                      Catch::Contains(p4 + ":7: column t: step") &&
+                          Catch::Contains("expected a uniform step of 0.001 s"));
   const std::string p5 = write("short.csv", "t,x,y\n0,0,0\n0.001,1,1\n");
-  REQUIRE_THROWS_WITH(load_trajectory_csv(p5, 1e-3), Catch::Contains(p5 + ": 2 data rows: expected at least 10 (too short)"));
+  REQUIRE_THROWS_WITH(load_trajectory_csv(p5, 1e-3),
+                      Catch::Contains(p5 + ": 2 data rows: expected at least 10 (too short)"));
   const std::string p6 = write("fields.csv", "t,x,y\n0,0\n");
-  REQUIRE_THROWS_WITH(load_trajectory_csv(p6, 1e-3), Catch::Contains(p6 + ":2: 2 fields: expected 3 (t,x,y)"));
-  REQUIRE_THROWS_WITH(load_trajectory_csv(dir + "/missing.csv", 1e-3), Catch::Contains("missing.csv: cannot open file"));
+  REQUIRE_THROWS_WITH(load_trajectory_csv(p6, 1e-3),
+                      Catch::Contains(p6 + ":2: 2 fields: expected 3 (t,x,y)"));
+  REQUIRE_THROWS_WITH(load_trajectory_csv(dir + "/missing.csv", 1e-3),
+                      Catch::Contains("missing.csv: cannot open file"));
   std::string still = "t,x,y\n";
   for (int k = 0; k < 20; ++k) still += std::to_string(k * 1e-3) + ",1,2\n";
   const std::string p7 = write("still.csv", still);

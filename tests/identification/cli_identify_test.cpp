@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../cli_runner.hpp"
 #include "identification/fit_report.hpp"
 #include "identification/log_synthesis.hpp"
 #include "pdilc/atomic_file.hpp"
@@ -20,10 +21,7 @@ using Catch::Contains;
 
 namespace {
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
+using Run = test::CliResult;
 
 std::string tmp(const std::string& name) {
   // One directory per process: ctest -j runs the test cases of this file side by side.
@@ -33,16 +31,7 @@ std::string tmp(const std::string& name) {
   return (dir / name).string();
 }
 
-Run run_cli(const std::string& args) {
-  const std::string o = tmp("stdout.txt"), e = tmp("stderr.txt");
-  const std::string cmd = std::string(PDILC_CLI_PATH) + " " + args + " >" + o + " 2>" + e;
-  Run r;
-  const int s = std::system(cmd.c_str());
-  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-  r.out = read_file(o);
-  r.err = read_file(e);
-  return r;
-}
+Run run_cli(const std::string& args) { return test::run_cli(args); }
 
 std::string write_log(const std::string& name, const TransferFunction& tf, double delay_s,
                       const std::vector<double>& u, std::uint64_t seed) {

@@ -1,7 +1,7 @@
 // Stage files: the built-in paper stage, round trips, and every bad-input case with its message.
-#include <catch2/catch.hpp>
-
 #include "plants/stage_file.hpp"
+
+#include <catch2/catch.hpp>
 
 using namespace pdilc;
 
@@ -59,24 +59,29 @@ TEST_CASE("stage files round-trip through stage_to_toml", "[stage]") {
 TEST_CASE("stage file errors name the file, the line and the field", "[stage][bad-input]") {
   REQUIRE_NOTHROW(parse_stage_toml(kGood, "good.toml"));
   SECTION("unknown key") {
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "kp = 3.0", "kq = 3.0"), "s.toml"),
-                        Catch::Contains("s.toml:6: x.feedback.kq: unknown key (expected one of: kp, ki, kd)"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "kp = 3.0", "kq = 3.0"), "s.toml"),
+        Catch::Contains("s.toml:6: x.feedback.kq: unknown key (expected one of: kp, ki, kd)"));
   }
   SECTION("wrong type") {
     REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "kp = 3.0", "kp = \"three\""), "s.toml"),
                         Catch::Contains("s.toml:6: x.feedback.kp: expected a number, got string"));
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "num = [5.291]", "num = [5.291, \"a\"]"), "s.toml"),
-                        Catch::Contains("s.toml:3: x.num[1]: expected a number"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "num = [5.291]", "num = [5.291, \"a\"]"), "s.toml"),
+        Catch::Contains("s.toml:3: x.num[1]: expected a number"));
   }
   SECTION("improper transfer function") {
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "num = [5.291]", "num = [1.0, 0.0, 0.0, 1.0]"), "s.toml"),
-                        Catch::Contains("s.toml:3: x.num:") && Catch::Contains("improper transfer function"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "num = [5.291]", "num = [1.0, 0.0, 0.0, 1.0]"), "s.toml"),
+        Catch::Contains("s.toml:3: x.num:") && Catch::Contains("improper transfer function"));
   }
   SECTION("Ts <= 0") {
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "ts_s = 0.001", "ts_s = 0.0"), "s.toml"),
-                        Catch::Contains("s.toml:1: ts_s: expected a sample period > 0 [s], got 0.0"));
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "ts_s = 0.001", "ts_s = -1e-3"), "s.toml"),
-                        Catch::Contains("s.toml:1: ts_s:") && Catch::Contains("expected a sample period > 0"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "ts_s = 0.001", "ts_s = 0.0"), "s.toml"),
+        Catch::Contains("s.toml:1: ts_s: expected a sample period > 0 [s], got 0.0"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "ts_s = 0.001", "ts_s = -1e-3"), "s.toml"),
+        Catch::Contains("s.toml:1: ts_s:") && Catch::Contains("expected a sample period > 0"));
   }
   SECTION("missing table and missing file") {
     REQUIRE_THROWS_WITH(parse_stage_toml("ts_s = 0.001\n[x]\nnum=[1.0]\nden=[1.0,1.0]\n", "s.toml"),
@@ -85,14 +90,21 @@ TEST_CASE("stage file errors name the file, the line and the field", "[stage][ba
                         Catch::Contains("/nonexistent/stage.toml: cannot open file"));
   }
   SECTION("TOML syntax error") {
-    REQUIRE_THROWS_WITH(parse_stage_toml("ts_s = 0.001\n[x\n", "s.toml"), Catch::Contains("s.toml:2: TOML syntax error"));
+    REQUIRE_THROWS_WITH(parse_stage_toml("ts_s = 0.001\n[x\n", "s.toml"),
+                        Catch::Contains("s.toml:2: TOML syntax error"));
   }
   SECTION("nonsense values") {
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "[x.feedback]", "u_limit = -1.0\n[x.feedback]"), "s.toml"),
-                        Catch::Contains("x.u_limit: expected > 0"));
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "[x.feedback]", "delay_s = 0.0015\n[x.feedback]"), "s.toml"),
-                        Catch::Contains("x.delay_s: expected a whole number of samples >= 0 (ts_s = 0.001), got 0.0015 s"));
-    REQUIRE_THROWS_WITH(parse_stage_toml(replaced(kGood, "den = [1.0, 5.795, 5.564]", "den = [0.0, 5.795, 5.564]"), "s.toml"),
-                        Catch::Contains("leading denominator coefficient must be non-zero"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "[x.feedback]", "u_limit = -1.0\n[x.feedback]"), "s.toml"),
+        Catch::Contains("x.u_limit: expected > 0"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "[x.feedback]", "delay_s = 0.0015\n[x.feedback]"),
+                         "s.toml"),
+        Catch::Contains(
+            "x.delay_s: expected a whole number of samples >= 0 (ts_s = 0.001), got 0.0015 s"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml(replaced(kGood, "den = [1.0, 5.795, 5.564]", "den = [0.0, 5.795, 5.564]"),
+                         "s.toml"),
+        Catch::Contains("leading denominator coefficient must be non-zero"));
   }
 }

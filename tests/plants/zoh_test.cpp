@@ -1,9 +1,10 @@
+#include "plants/zoh.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
 #include "pdilc/error.hpp"
 #include "plants/transfer_function.hpp"
-#include "plants/zoh.hpp"
 
 using namespace pdilc;
 
@@ -27,9 +28,11 @@ TEST_CASE("state-space realisation reproduces the transfer function", "[zoh]") {
   const auto ss = to_state_space(tf);
   for (double w : {0.01, 0.3, 2.0, 40.0, 900.0}) {
     const std::complex<double> s(0.0, w);
-    const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(2, 2) - ss.A.cast<std::complex<double>>();
+    const Eigen::MatrixXcd M =
+        s * Eigen::MatrixXcd::Identity(2, 2) - ss.A.cast<std::complex<double>>();
     const std::complex<double> g =
-        (ss.C.cast<std::complex<double>>() * M.inverse() * ss.B.cast<std::complex<double>>())(0) + ss.D;
+        (ss.C.cast<std::complex<double>>() * M.inverse() * ss.B.cast<std::complex<double>>())(0) +
+        ss.D;
     REQUIRE(std::abs(g - tf.eval(s)) < 1e-12 * std::abs(tf.eval(s)));
   }
 }

@@ -1,9 +1,10 @@
 // The tuner's decision variables: parsing, bounds, scaling, and their bad inputs.
+#include "tuning/parameter_space.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
 #include "plants/stage_file.hpp"
-#include "tuning/parameter_space.hpp"
 #include "tuning/search.hpp"
 
 using namespace pdilc;
@@ -34,15 +35,20 @@ TEST_CASE("parameter space: free and fixed parameters, unit-cube round trip", "[
 
 TEST_CASE("parameter space bad inputs name the option", "[tune][bad-input]") {
   auto s = ParameterSpace::defaults(builtin_paper_stage(), ControllerKind::pdilc, 0.03);
-  REQUIRE_THROWS_WITH(s.apply("fb.x.kp=5:1", "--free"), Catch::Contains("--free fb.x.kp=5:1: lower bound 5 > upper bound 1"));
-  REQUIRE_THROWS_WITH(s.apply("fb.z.kp=1:2", "--free"), Catch::Contains("--free: unknown parameter \"fb.z.kp\""));
-  REQUIRE_THROWS_WITH(s.apply("fb.x.kp=-1:2:log", "--free"), Catch::Contains("a log scale needs bounds > 0"));
-  REQUIRE_THROWS_WITH(s.apply("fb.x.kp", "--free"), Catch::Contains("expected NAME=LO:HI[:log] or NAME=VALUE"));
+  REQUIRE_THROWS_WITH(s.apply("fb.x.kp=5:1", "--free"),
+                      Catch::Contains("--free fb.x.kp=5:1: lower bound 5 > upper bound 1"));
+  REQUIRE_THROWS_WITH(s.apply("fb.z.kp=1:2", "--free"),
+                      Catch::Contains("--free: unknown parameter \"fb.z.kp\""));
+  REQUIRE_THROWS_WITH(s.apply("fb.x.kp=-1:2:log", "--free"),
+                      Catch::Contains("a log scale needs bounds > 0"));
+  REQUIRE_THROWS_WITH(s.apply("fb.x.kp", "--free"),
+                      Catch::Contains("expected NAME=LO:HI[:log] or NAME=VALUE"));
   REQUIRE_THROWS_WITH(s.apply("fb.x.kp=abc", "--fix"), Catch::Contains("\"abc\" is not a number"));
 }
 
 TEST_CASE("Halton points: deterministic for a seed, in the unit cube, low discrepancy", "[tune]") {
-  const auto a = halton_points(500, 6, 7), b = halton_points(500, 6, 7), c = halton_points(500, 6, 8);
+  const auto a = halton_points(500, 6, 7), b = halton_points(500, 6, 7),
+             c = halton_points(500, 6, 8);
   CHECK(a == b);
   CHECK(a != c);
   // Each coordinate fills [0,1) evenly: every tenth of the interval holds 50 +- 3 of 500 points.

@@ -1,10 +1,11 @@
 // The tuner: constraints reject a known-unstable point and pass a known-feasible one, a fixed
 // seed reproduces a run, and the bad inputs of issue 5 are clear errors.
+#include "tuning/tune.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
 #include "plants/stage_file.hpp"
-#include "tuning/tune.hpp"
 
 using namespace pdilc;
 
@@ -80,7 +81,8 @@ TEST_CASE("a known-feasible point passes every constraint and converges monotoni
   // The learning run shows it: the error falls from iteration to iteration.
   const LearningRun run = ev.run(c);
   REQUIRE(run.status == RunStatus::completed);
-  for (std::size_t j = 1; j < run.history.size(); ++j) CHECK(run.history[j].rms_x <= run.history[j - 1].rms_x * (1 + 1e-9));
+  for (std::size_t j = 1; j < run.history.size(); ++j)
+    CHECK(run.history[j].rms_x <= run.history[j - 1].rms_x * (1 + 1e-9));
   CHECK(run.final_record().rms_contour < 0.5 * run.history.front().rms_contour);
 }
 
@@ -98,7 +100,8 @@ TEST_CASE("a fixed seed and evaluation budget reproduce the search exactly", "[t
   CHECK(a.tuned_run.final_record().rms_contour == b.tuned_run.final_record().rms_contour);
 }
 
-TEST_CASE("tune bad inputs: a budget below one evaluation, an all-infeasible scenario", "[tune][bad-input]") {
+TEST_CASE("tune bad inputs: a budget below one evaluation, an all-infeasible scenario",
+          "[tune][bad-input]") {
   const Stage& st = builtin_paper_stage();
   TuneRequest req;
   req.stage = st;
@@ -107,11 +110,13 @@ TEST_CASE("tune bad inputs: a budget below one evaluation, an all-infeasible sce
   req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
   SECTION("time budget too small") {
     req.settings.max_time_s = 1e-6;
-    REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("--max-time 1e-06 s is shorter than one evaluation"));
+    REQUIRE_THROWS_WITH(run_tune(req),
+                        Catch::Contains("--max-time 1e-06 s is shorter than one evaluation"));
   }
   SECTION("every point infeasible") {
     req.settings.monotonic_margin = 0.99;  // sigma <= 0.01: no learning law gets there
-    REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("none of the") && Catch::Contains("is feasible") &&
+    REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("none of the") &&
+                                           Catch::Contains("is feasible") &&
                                            Catch::Contains("monotonic convergence"));
   }
   SECTION("settings") {

@@ -8,6 +8,14 @@
 #include "pdilc/error.hpp"
 
 namespace pdilc {
+
+// The signed distances of a path's points in order, one cursor carried from point to point
+// (each search starts from the previous match): shared by both contour kinds.
+template <class Contour, class Sink>
+void walk_path(const Contour& contour, const double* px, const double* py, std::size_t n, Sink&& sink) {
+  ContourCursor cursor;
+  for (std::size_t k = 0; k < n; ++k) sink(k, contour.signed_distance(px[k], py[k], cursor));
+}
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -385,17 +393,12 @@ double GraphContour::signed_distance(double px, double py, ContourCursor& cursor
 
 void GraphContour::signed_distances(const double* px, const double* py, std::size_t n,
                                     double* out) const {
-  ContourCursor cursor;
-  for (std::size_t k = 0; k < n; ++k) out[k] = signed_distance(px[k], py[k], cursor);
+  walk_path(*this, px, py, n, [&](std::size_t k, double e) { out[k] = e; });
 }
 
 double GraphContour::sum_of_squares(const double* px, const double* py, std::size_t n) const {
-  ContourCursor cursor;
   double s = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double e = signed_distance(px[k], py[k], cursor);
-    s += e * e;
-  }
+  walk_path(*this, px, py, n, [&](std::size_t, double e) { s += e * e; });
   return s;
 }
 
@@ -784,17 +787,12 @@ double PolylineContour::signed_distance(double px, double py, ContourCursor& cur
 
 void PolylineContour::signed_distances(const double* px, const double* py, std::size_t n,
                                        double* out) const {
-  ContourCursor cursor;
-  for (std::size_t k = 0; k < n; ++k) out[k] = signed_distance(px[k], py[k], cursor);
+  walk_path(*this, px, py, n, [&](std::size_t k, double e) { out[k] = e; });
 }
 
 double PolylineContour::sum_of_squares(const double* px, const double* py, std::size_t n) const {
-  ContourCursor cursor;
   double s = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double e = signed_distance(px[k], py[k], cursor);
-    s += e * e;
-  }
+  walk_path(*this, px, py, n, [&](std::size_t, double e) { s += e * e; });
   return s;
 }
 

@@ -124,3 +124,59 @@ TEST_CASE("tune bad inputs: a budget below one evaluation, an all-infeasible sce
     REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("--ms-max 0.5: expected > 1"));
   }
 }
+
+TEST_CASE("a stop request (Ctrl-C) ends the search with the best point so far", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  TuneSettings s = fast_settings();
+  s.max_evals = 1000;
+  s.global_points = 500;
+  const Evaluator ev({st}, short_triangle(st), s);
+  const ParameterSpace space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
+  std::atomic<bool> stop{false};
+  long seen = 0;
+  const SearchResult r =
+      run_search(ev, space, baseline_candidate(st), &stop, [&](const SearchStatus& status) {
+        seen = status.evaluations;
+        if (status.evaluations >= 4) stop = true;  // what the SIGINT handler does
+      });
+  CHECK(r.termination == TuneTermination::interrupted);
+  CHECK(r.evaluations < 200);
+  CHECK(std::isfinite(r.best.objective));
+  CHECK(r.evaluations >= 1);
+  (void)seen;
+}
+
+TEST_CASE("robust tuning evaluates the worst case over perturbed plants", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = short_triangle(st);
+  // Standard deviations of 2 % of every coefficient (den's leading 1 fixed).
+  std::vector<double> num[2], den[2];
+  for (int a = 0; a < 2; ++a) {
+    for (double c : st.axis(a).plant.num) num[a].push_back(0.02 * std::abs(c));
+    for (std::size_t i = 0; i < st.axis(a).plant.den.size(); ++i)
+      den[a].push_back(i == 0 ? 0.0 : 0.02 * std::abs(st.axis(a).plant.den[i]));
+  }
+  const auto perturbed = perturbed_stages(st, num, den, 4, 1.0, 7);
+  REQUIRE(perturbed.size() == 4);
+  for (const auto& p : perturbed) {
+    CHECK(p.x.plant.den.front() == 1.0);
+    CHECK(p.x.plant.num != st.x.plant.num);
+    for (std::size_t i = 0; i < p.y.plant.num.size(); ++i)
+      CHECK(std::abs(p.y.plant.num[i] - st.y.plant.num[i]) <=
+            0.02 * std::abs(st.y.plant.num[i]) + 1e-15);
+  }
+  TuneSettings s = fast_settings();
+  std::vector<Stage> all{st};
+  all.insert(all.end(), perturbed.begin(), perturbed.end());
+  const Evaluator nominal({st}, tr, s), robust(all, tr, s);
+  const TuneCandidate c = baseline_candidate(st);
+  const Evaluation en = nominal.evaluate(c), er = robust.evaluate(c);
+  // The worst case is at least the nominal case, objective and every constraint value.
+  CHECK(er.objective >= en.objective);
+  for (std::size_t i = 0; i < en.constraints.g.size(); ++i)
+    CHECK(er.constraints.g[i] >= en.constraints.g[i] - 1e-12);
+  // And it is the worst of the single-plant evaluations.
+  double worst = 0.0;
+  for (const auto& p : all) worst = std::max(worst, Evaluator({p}, tr, s).evaluate(c).objective);
+  CHECK(er.objective == Approx(worst).epsilon(1e-12));
+}

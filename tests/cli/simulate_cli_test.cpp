@@ -1,0 +1,126 @@
+// `pdilc simulate`, `reproduce` and `tune` run as processes: their documents, their files, and
+// the bad inputs of issues 2, 3 and 5 as one line on stderr with exit status 1.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "../cli_runner.hpp"
+#include "pdilc/learning_run.hpp"
+#include "plants/stage_file.hpp"
+
+using namespace pdilc;
+namespace fs = std::filesystem;
+
+namespace {
+
+void bad(const std::string& args, const std::string& text) {
+  const auto r = test::run_cli(args);
+  INFO(args << " -> " << r.err);
+  REQUIRE(r.status == 1);
+  REQUIRE_THAT(r.err, Catch::StartsWith("pdilc: ") && Catch::Contains(text));
+  REQUIRE(r.err.find('\n') == r.err.size() - 1);  // one line
+}
+
+}  // namespace
+
+TEST_CASE("simulate --json: feedback only equals the library's trial", "[cli][simulate]") {
+  const auto r = test::run_cli("simulate --trajectory parabola --json");
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["iterations"].size() == 1);
+  const Stage& st = builtin_paper_stage();
+  const TrialRunner runner(st, make_trajectory("parabola", st.ts_s), Integrator::exact);
+  TrialTrace t;
+  runner.run(nullptr, nullptr, Architecture::parallel, t);
+  CHECK(j["iterations"][0]["iteration"] == 0);
+  CHECK(j["iterations"][0]["rms_x"].get<double>() == Approx(t.rms_x).epsilon(1e-12));
+  CHECK(j["iterations"][0]["rms_y"].get<double>() == Approx(t.rms_y).epsilon(1e-12));
+  CHECK(j["iterations"][0]["rms_contour"].get<double>() == Approx(t.rms_contour).epsilon(1e-12));
+  CHECK(j["contour_estimators"]["exact"].get<double>() == Approx(t.rms_contour).epsilon(1e-12));
+}
+
+TEST_CASE("simulate with learning: one entry per iteration, CSV files with units",
+          "[cli][simulate]") {
+  const std::string dir = test::scratch_dir("simulate_out");
+  const auto r = test::run_cli("simulate --controller pdilc --iterations 3 --json --out " + dir);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["iterations"].size() == 4);
+  for (int i = 0; i < 4; ++i) CHECK(j["iterations"][i]["iteration"] == i);
+  for (const char* f :
+       {"trial_first.csv", "trial_last.csv", "history.csv", "learned_x.csv", "learned_y.csv"})
+    CHECK(fs::exists(dir + "/" + f));
+  const std::string csv = test::slurp(dir + "/trial_last.csv");
+  CHECK_THAT(csv,
+             Catch::Contains("# units: t [s]") && Catch::Contains("t,x_ref,x,x_err,x_u,x_learned"));
+  // The CVODE path gives the same numbers on the linear paper stage.
+  const auto c = test::run_cli("simulate --integrator cvode --json");
+  REQUIRE(c.status == 0);
+  const auto e = test::run_cli("simulate --json");
+  CHECK(nlohmann::json::parse(c.out)["iterations"][0]["rms_x"].get<double>() ==
+        Approx(nlohmann::json::parse(e.out)["iterations"][0]["rms_x"].get<double>()).epsilon(1e-6));
+}
+
+TEST_CASE("simulate refuses bad input with one line naming file, line and field",
+          "[cli][simulate][bad-input]") {
+  const std::string dir = test::scratch_dir("simulate_bad");
+  std::string stage = builtin_paper_stage_toml();
+  // An unstable closed loop: Kd = 40 on G_y's right-half-plane zero.
+  std::string unstable = stage;
+  unstable.replace(unstable.find("[y.feedback]\nkp = 3.0\nki = 2.0\nkd = 1.0"), 38,
+                   "[y.feedback]\nkp = 3.0\nki = 2.0\nkd = 40.0");
+  test::write_text(dir + "/unstable.toml", unstable);
+  bad("simulate --stage " + dir + "/unstable.toml",
+      "y: feedback PID (kp = 3, ki = 2, kd = 40) gives an unstable closed loop");
+  bad("simulate --stage " + dir + "/unstable.toml", "poles z = ");
+  std::string zero_ts = stage;
+  zero_ts.replace(zero_ts.find("ts_s = 0.001"), 12, "ts_s = 0.0  ");
+  test::write_text(dir + "/ts.toml", zero_ts);
+  bad("simulate --stage " + dir + "/ts.toml",
+      "ts.toml:10: ts_s: expected a sample period > 0 [s], got 0.0");
+  std::string unknown = stage;
+  unknown.replace(unknown.find("delay_samples = 0"), 17, "delays_samples = 0");
+  test::write_text(dir + "/unknown.toml", unknown);
+  bad("simulate --stage " + dir + "/unknown.toml",
+      "unknown.toml:16: x.delays_samples: unknown key");
+  std::string improper = stage;
+  improper.replace(improper.find("num = [-0.0631, 2.132]"), 22, "num = [1.0, -0.0631, 2.132, 1.0]");
+  test::write_text(dir + "/improper.toml", improper);
+  bad("simulate --stage " + dir + "/improper.toml", "improper transfer function");
+  bad("simulate --stage " + dir + "/missing.toml", "missing.toml: cannot open file");
+  test::write_text(dir + "/bad.csv", "t,x,y\n0,0,0\n0.001,nan,0\n");
+  bad("simulate --trajectory " + dir + "/bad.csv",
+      "bad.csv:3: column x: nan: expected a finite number");
+  bad("simulate --controller tdilc --iterations 0", "--iterations 0: expected at least 1");
+  bad("simulate --controller pdilc --dx -1", "--dx -1: expected a position sampling distance > 0");
+  bad("simulate --controller tdilc --q lowpass:2:700", "Nyquist");
+  bad("simulate --integrator rk4", "--integrator rk4: expected exact or cvode");
+}
+
+TEST_CASE("reproduce writes its tables, figures and report; JSON as the issue gives it",
+          "[cli][reproduce]") {
+  const std::string dir = test::scratch_dir("reproduce");
+  const auto r = test::run_cli("reproduce --iterations 5 --json --out " + dir);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* s : {"triangle", "parabola"})
+    for (const char* c : {"fb", "tdilc", "pdilc"})
+      for (const char* k : {"rms_x", "rms_y", "rms_contour"}) CHECK(j[s][c][k].is_number());
+  const std::string md = test::slurp(dir + "/report.md");
+  CHECK_THAT(md, Catch::Contains("| FB + PDILC |") && Catch::Contains("What the analysis says") &&
+                     Catch::Contains("Table II"));
+  for (const char* s : {"triangle", "parabola"})
+    for (const char* f : {"_contour_rms.png", "_xy.png", "_axis_errors.png"}) {
+      const std::string png = dir + "/" + s + f;
+      REQUIRE(fs::exists(png));
+      CHECK(test::slurp(png).substr(1, 3) == "PNG");
+    }
+}
+
+TEST_CASE("tune refuses bad input and writes no tuned config", "[cli][tune][bad-input]") {
+  const std::string dir = test::scratch_dir("tune_bad");
+  bad("tune --free fb.x.kp=5:1 --out " + dir, "--free fb.x.kp=5:1: lower bound 5 > upper bound 1");
+  bad("tune --max-time 0.000001 --out " + dir, "--max-time 1e-06 s is shorter than one evaluation");
+  bad("tune --controller fb --out " + dir, "has nothing to learn");
+  CHECK_FALSE(fs::exists(dir + "/tuned.toml"));
+}

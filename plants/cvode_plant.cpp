@@ -432,14 +432,16 @@ class CvodeAxisPlant {
 }  // namespace
 
 void simulate_cvode(const AxisModel& axis, double ts_s, const double* r, const double* uff,
-                    std::size_t n, double* y, double* u, const CvodeOptions& opt) {
+                    std::size_t n, double* y, double* u, const CvodeOptions& opt,
+                    const Sensor& sensor) {
   detail::simulate_cvode_with(detail::CvodeStepping::kRestartInFrame, axis, ts_s, r, uff, n, y, u,
-                              opt);
+                              opt, nullptr, sensor);
 }
 
 void detail::simulate_cvode_with(CvodeStepping stepping, const AxisModel& axis, double ts_s,
                                  const double* r, const double* uff, std::size_t n, double* y,
-                                 double* u, const CvodeOptions& opt, CvodeStats* stats) {
+                                 double* u, const CvodeOptions& opt, CvodeStats* stats,
+                                 const Sensor& sensor) {
   opt.validate();
   axis.validate("axis");
   require(std::isfinite(ts_s) && ts_s > 0.0, "ts_s = ", ts_s, ": expected a sample period > 0 [s]");
@@ -448,7 +450,8 @@ void detail::simulate_cvode_with(CvodeStepping stepping, const AxisModel& axis, 
   if (stats) *stats = {};
   CvodeAxisPlant plant(axis, ts_s, opt, stepping);
   plant.count_into(stats);
-  run_loop(plant, PidCoefficients::from(axis.feedback, ts_s), axis.delay_samples, r, uff, n, y, u);
+  run_loop(plant, PidCoefficients::from(axis.feedback, ts_s), axis.delay_samples, r, uff, n, y, u,
+           sensor);
 }
 
 }  // namespace pdilc

@@ -4,6 +4,7 @@
 // friction). docs/integrators.md describes the model, the stepping strategy and its measurements.
 #include <cstddef>
 
+#include "pdilc/loop.hpp"
 #include "plants/stage.hpp"
 
 namespace pdilc {
@@ -39,8 +40,10 @@ struct CvodeOptions {
 // paper's plants with the defaults).
 // Throws pdilc::Error for an invalid axis or options, a non-finite plant input, and for an
 // integrator failure (the message names the sample, the time and the CVODE flag).
+// sensor: the axis' encoder model (pdilc/loop.hpp), as on the exact path.
 void simulate_cvode(const AxisModel& axis, double ts_s, const double* r, const double* uff,
-                    std::size_t n, double* y, double* u, const CvodeOptions& opt = {});
+                    std::size_t n, double* y, double* u, const CvodeOptions& opt = {},
+                    const Sensor& sensor = {});
 
 namespace detail {
 // How the integrator crosses the sample instants, for the benchmark and the tests that compare
@@ -57,7 +60,8 @@ struct CvodeStats {
 };
 void simulate_cvode_with(CvodeStepping stepping, const AxisModel& axis, double ts_s,
                          const double* r, const double* uff, std::size_t n, double* y, double* u,
-                         const CvodeOptions& opt, CvodeStats* stats = nullptr);
+                         const CvodeOptions& opt, CvodeStats* stats = nullptr,
+                         const Sensor& sensor = {});
 }  // namespace detail
 
 }  // namespace pdilc

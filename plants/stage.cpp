@@ -11,6 +11,13 @@ void Friction::validate(const std::string& where) const {
           ".smoothing_velocity = ", smoothing_velocity, ": expected > 0 [µm/s]");
 }
 
+void Measurement::validate(const std::string& where) const {
+  require(std::isfinite(noise_um) && noise_um >= 0.0, where, ".noise_um = ", noise_um,
+          ": expected >= 0 [µm]");
+  require(std::isfinite(quantization_um) && quantization_um >= 0.0, where,
+          ".quantization_um = ", quantization_um, ": expected >= 0 [µm]");
+}
+
 void AxisModel::validate(const std::string& where) const {
   TransferFunction tf = plant;
   tf.validate(where);
@@ -19,6 +26,7 @@ void AxisModel::validate(const std::string& where) const {
     require(std::isfinite(*u_limit) && *u_limit > 0.0, where, ".u_limit = ", *u_limit,
             ": expected > 0 [input units]");
   friction.validate(where + ".friction");
+  measurement.validate(where + ".measurement");
   feedback.validate(where + ".feedback");
   learning.validate(where + ".learning");
 }

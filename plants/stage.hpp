@@ -1,6 +1,7 @@
 #pragma once
 // A stage: two decoupled axes (x is the master, y the slave) sampled at one period Ts.
 // Immutable once validated; every simulation takes it by const reference.
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -23,11 +24,23 @@ struct Friction {
   void validate(const std::string& where) const;
 };
 
+// The axis' position measurement (optional): white Gaussian noise and the encoder's resolution,
+// as the controller sees them (pdilc/loop.hpp, Sensor). Non-repeating from trial to trial: the
+// learning cannot learn it, and is amplified by it (PITFALLS.md). Both 0: an ideal sensor.
+struct Measurement {
+  double noise_um = 0.0;         // standard deviation of the noise [µm]
+  double quantization_um = 0.0;  // encoder resolution [µm]
+  std::uint64_t seed = 1;        // noise of trial j, axis a: drawn from (seed, j, a)
+  bool active() const { return noise_um > 0.0 || quantization_um > 0.0; }
+  void validate(const std::string& where) const;
+};
+
 struct AxisModel {
   TransferFunction plant;         // plant input [input units] -> position [µm]
   int delay_samples = 0;          // whole-sample input delay: the plant sees u(k - d)
   std::optional<double> u_limit;  // actuator saturation |u| <= u_limit [input units]
   Friction friction;
+  Measurement measurement;
   PidGains feedback;  // feedback PID (Table 1, "Feedback PID Gains")
   PidGains learning;  // PID-type learning gains (Table 1, "Feedforward PDILC Gains")
 

@@ -48,7 +48,7 @@ std::string quoted(const std::string& s) {
 
 AxisModel axis_from_toml(const TomlTable& t, double ts_s) {
   t.allow_only({"num", "den", "delay_samples", "delay_s", "u_limit", "feedback", "learning",
-                "friction", "offset", "identified"});
+                "friction", "measurement", "offset", "identified"});
   AxisModel a;
   a.plant.num = t.numbers("num");
   a.plant.den = t.numbers("den");
@@ -86,6 +86,16 @@ AxisModel axis_from_toml(const TomlTable& t, double ts_s) {
     if (a.friction.viscous < 0.0) f->fail_at("viscous", "expected >= 0");
     if (!(a.friction.smoothing_velocity > 0.0))
       f->fail_at("smoothing_velocity", "expected > 0 [µm/s]");
+  }
+  if (auto m = t.optional_table("measurement")) {
+    m->allow_only({"noise_um", "quantization_um", "seed"});
+    a.measurement.noise_um = m->number_or("noise_um", 0.0);
+    a.measurement.quantization_um = m->number_or("quantization_um", 0.0);
+    const long seed = m->integer_or("seed", 1);
+    if (a.measurement.noise_um < 0.0) m->fail_at("noise_um", "expected >= 0 [µm]");
+    if (a.measurement.quantization_um < 0.0) m->fail_at("quantization_um", "expected >= 0 [µm]");
+    if (seed < 0) m->fail_at("seed", "expected an integer >= 0");
+    a.measurement.seed = static_cast<std::uint64_t>(seed);
   }
   // `offset` and `identified` are informational entries written by `pdilc identify`.
   if (t.has("offset")) (void)t.number("offset");
@@ -146,6 +156,10 @@ std::string axis_to_toml(const AxisModel& a, const std::string& name) {
   os << "\n[" << prefix << "friction]\ncoulomb = " << fmt(a.friction.coulomb)
      << "\nviscous = " << fmt(a.friction.viscous)
      << "\nsmoothing_velocity = " << fmt(a.friction.smoothing_velocity) << "\n";
+  if (a.measurement.active())
+    os << "\n[" << prefix << "measurement]\nnoise_um = " << fmt(a.measurement.noise_um)
+       << "\nquantization_um = " << fmt(a.measurement.quantization_um)
+       << "\nseed = " << a.measurement.seed << "\n";
   return os.str();
 }
 

@@ -47,12 +47,12 @@ AxisSimulator AxisSimulator::with_feedback(const PidGains& g) const {
   return s;
 }
 
-void AxisSimulator::run(const double* r, const double* uff, std::size_t n, double* y,
-                        double* u) const {
+void AxisSimulator::run(const double* r, const double* uff, std::size_t n, double* y, double* u,
+                        const Sensor& sensor) const {
   if (integrator_ == Integrator::exact)
-    simulate_exact(loop_, r, uff, n, y, u);
+    simulate_exact(loop_, r, uff, n, y, u, sensor);
   else
-    simulate_cvode(axis_, ts_s_, r, uff, n, y, u, cvode_);
+    simulate_cvode(axis_, ts_s_, r, uff, n, y, u, cvode_, sensor);
 }
 
 }  // namespace pdilc

@@ -28,7 +28,9 @@ class AxisSimulator {
   AxisSimulator with_feedback(const PidGains& gains) const;
 
   // r: what the PID sees [µm]; uff: added to the PID output (nullptr: none); y, u: n samples.
-  void run(const double* r, const double* uff, std::size_t n, double* y, double* u) const;
+  // sensor: the encoder model (pdilc/loop.hpp); default: the controller sees y.
+  void run(const double* r, const double* uff, std::size_t n, double* y, double* u,
+           const Sensor& sensor = {}) const;
 
   const AxisModel& axis() const { return axis_; }
   const AxisLoop& linear_loop() const { return loop_; }  // the ZOH loop (linear part)

@@ -38,9 +38,9 @@ struct DynamicZoh {
 
 template <int N>
 void run_fixed(const AxisLoop& l, const double* r, const double* uff, std::size_t n, double* y,
-               double* u) {
+               double* u, const Sensor& sensor) {
   FixedZoh<N> plant(l.plant);
-  run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u);
+  run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u, sensor);
 }
 
 template <int NA, int NB>
@@ -48,10 +48,10 @@ void run_pair_fixed(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, co
                     std::size_t n) {
   FixedZoh<NA> pa(la.plant);
   FixedZoh<NB> pb(lb.plant);
-  LoopState<FixedZoh<NA>> sa{pa,  la.coeffs, static_cast<std::size_t>(la.delay_samples), a.r, a.uff,
-                             a.y, a.u};
-  LoopState<FixedZoh<NB>> sb{pb,  lb.coeffs, static_cast<std::size_t>(lb.delay_samples), b.r, b.uff,
-                             b.y, b.u};
+  LoopState<FixedZoh<NA>> sa{
+      pa, la.coeffs, static_cast<std::size_t>(la.delay_samples), a.r, a.uff, a.y, a.u, a.sensor};
+  LoopState<FixedZoh<NB>> sb{
+      pb, lb.coeffs, static_cast<std::size_t>(lb.delay_samples), b.r, b.uff, b.y, b.u, b.sensor};
   run_loop_pair(sa, sb, n);
 }
 
@@ -94,8 +94,8 @@ void simulate_exact_pair(const AxisLoop& la, const AxisRun& a, const AxisLoop& l
       break;
   }
   if (!done) {
-    simulate_exact(la, a.r, a.uff, n, a.y, a.u);
-    simulate_exact(lb, b.r, b.uff, n, b.y, b.u);
+    simulate_exact(la, a.r, a.uff, n, a.y, a.u, a.sensor);
+    simulate_exact(lb, b.r, b.uff, n, b.y, b.u, b.sensor);
   }
 }
 
@@ -120,19 +120,19 @@ AxisLoop AxisLoop::with_pid(const PidGains& g) const {
 }
 
 void simulate_exact(const AxisLoop& l, const double* r, const double* uff, std::size_t n, double* y,
-                    double* u) {
+                    double* u, const Sensor& sensor) {
   switch (l.plant.order()) {
     case 1:
-      return run_fixed<1>(l, r, uff, n, y, u);
+      return run_fixed<1>(l, r, uff, n, y, u, sensor);
     case 2:
-      return run_fixed<2>(l, r, uff, n, y, u);
+      return run_fixed<2>(l, r, uff, n, y, u, sensor);
     case 3:
-      return run_fixed<3>(l, r, uff, n, y, u);
+      return run_fixed<3>(l, r, uff, n, y, u, sensor);
     case 4:
-      return run_fixed<4>(l, r, uff, n, y, u);
+      return run_fixed<4>(l, r, uff, n, y, u, sensor);
     default: {
       DynamicZoh plant(l.plant);
-      run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u);
+      run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u, sensor);
     }
   }
 }

@@ -26,7 +26,7 @@ struct AxisLoop {
 
 // Exact simulation of n samples (see run_loop for the arguments).
 void simulate_exact(const AxisLoop& loop, const double* r, const double* uff, std::size_t n,
-                    double* y, double* u);
+                    double* y, double* u, const Sensor& sensor = {});
 
 // The signals of one axis' run: r and uff in, y and u out (n samples each; uff may be null).
 struct AxisRun {
@@ -34,6 +34,7 @@ struct AxisRun {
   const double* uff;
   double* y;
   double* u;
+  Sensor sensor{};
 };
 // Two independent axes in one pass (same results as two simulate_exact calls, faster: the two
 // loops' dependency chains overlap).

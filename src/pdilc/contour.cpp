@@ -12,7 +12,8 @@ namespace pdilc {
 // The signed distances of a path's points in order, one cursor carried from point to point
 // (each search starts from the previous match): shared by both contour kinds.
 template <class Contour, class Sink>
-void walk_path(const Contour& contour, const double* px, const double* py, std::size_t n, Sink&& sink) {
+void walk_path(const Contour& contour, const double* px, const double* py, std::size_t n,
+               Sink&& sink) {
   ContourCursor cursor;
   for (std::size_t k = 0; k < n; ++k) sink(k, contour.signed_distance(px[k], py[k], cursor));
 }

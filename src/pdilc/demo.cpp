@@ -75,9 +75,13 @@ int run_demo(const std::string& dir, std::ostream& out, const DemoOptions& opt) 
       << " iterations, Q = none, lead 1, parallel architecture (Fig. 4). Details, figures and the "
       << "explanation of every difference from the paper: "
          "[reproduce/report.md](reproduce/report.md).\n\n";
-  for (const auto& s : rep.scenarios)
+  for (const auto& s : rep.scenarios) {
     md2 << "### " << s.name << " (paper: " << s.paper_source << ")\n\n"
         << format_reproduce_table(s) << "\n";
+    if (s.has_variant)
+      md2 << "The same gains with the learning stabilised (our choice, not the paper's):\n\n"
+          << format_reproduce_table(s, true) << "\n";
+  }
   out << md2.str();
   std::ostringstream md3;
 

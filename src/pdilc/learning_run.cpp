@@ -119,7 +119,7 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
     try {
       if (!pdilc) {
         runner.run(have_signal ? ws.table[0].data() : nullptr,
-                   have_signal ? ws.table[1].data() : nullptr, s.architecture, trace, mode);
+                   have_signal ? ws.table[1].data() : nullptr, s.architecture, trace, mode, j);
       } else {
         AxisTrace& tm = master == 0 ? trace.x : trace.y;
         AxisTrace& ts = master == 0 ? trace.y : trace.x;
@@ -128,13 +128,13 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
           lookup_position_table(s.grid, ws.table[master].data(), s.master_ref_positions.data(), n,
                                 ws.applied[master].data());
         runner.run_axis(master, have_signal ? ws.applied[master].data() : nullptr, s.architecture,
-                        tm);
+                        tm, j);
         // Slave: its table looked up at the master position measured at each sample (causal).
         if (have_signal)
-          lookup_position_table(s.grid, ws.table[slave].data(), tm.y.data(), n,
+          lookup_position_table(s.grid, ws.table[slave].data(), tm.seen_y().data(), n,
                                 ws.applied[slave].data());
-        runner.run_axis(slave, have_signal ? ws.applied[slave].data() : nullptr, s.architecture,
-                        ts);
+        runner.run_axis(slave, have_signal ? ws.applied[slave].data() : nullptr, s.architecture, ts,
+                        j);
         runner.finish(trace, mode);
       }
     } catch (const Error& e) {
@@ -161,21 +161,22 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
     std::swap(run.last, trace);
     if (opt.on_iteration && !opt.on_iteration(rec)) break;
     if (j == total) break;
-    // Update each axis' learned signal from the accepted trial's errors.
+    // Update each axis' learned signal from the accepted trial's errors, as the controller
+    // measured them (with a measurement model, noisy and quantised).
     const TrialTrace& done = run.last;
     for (int a = 0; a < 2; ++a) {
       const AxisTrace& at = a == 0 ? done.x : done.y;
-      const double* e = at.e.data();
+      const double* e = at.seen_e().data();
       if (pdilc && a == master) {
         // Master error at the passages of its reference (its table is indexed by x_d).
-        sample_at_crossings(s.master_ref_crossings, at.e.data(), ws.err_grid.data());
+        sample_at_crossings(s.master_ref_crossings, at.seen_e().data(), ws.err_grid.data());
         e = ws.err_grid.data();
       } else if (pdilc) {
         // Slave error in the position domain: the contour at the node minus the slave output at
         // the moment the measured master passes the node.
         const AxisTrace& tm = master == 0 ? done.x : done.y;
-        const Crossings c = find_crossings(s.grid, tm.y.data(), n);
-        sample_at_crossings(c, at.y.data(), ws.err_grid.data());
+        const Crossings c = find_crossings(s.grid, tm.seen_y().data(), n);
+        sample_at_crossings(c, at.seen_y().data(), ws.err_grid.data());
         for (std::size_t i = 0; i < M; ++i) ws.err_grid[i] = s.slave_ref_nodes[i] - ws.err_grid[i];
         e = ws.err_grid.data();
       }

@@ -6,6 +6,7 @@
 //   u_p(k) = u(k - d)                     whole-sample input delay d (u(<0) = 0)
 //   x_{k+1} = plant step over [kTs, (k+1)Ts) with u_p(k) held
 // with x_0 = 0, u(-1) = 0, e(-1) = 0.
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -21,6 +22,15 @@ struct PidCoefficients {
   }
 };
 
+// The encoder model of an axis (optional): the controller sees ym(k) = quantise(y(k) + n(k)),
+// y the true output, n a noise sample, quantise rounding to a multiple of `quantum`; the PID's
+// error is r - ym. Without it (ym == nullptr) the controller sees y itself.
+struct Sensor {
+  const double* noise = nullptr;  // n(k) [µm] (nullptr: none)
+  double quantum = 0.0;           // encoder resolution [µm] (0: none)
+  double* ym = nullptr;           // receives ym(k) [µm]
+};
+
 // One axis' loop state over a trial. Plant concept: `double output() const` (C x),
 // `void step(double u_p)`, `double feedthrough() const` (D).
 template <class Plant>
@@ -32,13 +42,20 @@ struct LoopState {
   const double* uff;  // added to the PID output (nullptr: none)
   double* y;          // measured output [µm]
   double* u;          // controller output [input units]
+  Sensor sensor{};
   double D = plant.feedthrough();
   double sum_e = 0.0, e_prev = 0.0, up_prev = 0.0;
 
   // Sample k of the loop semantics above.
   inline void step(std::size_t k) {
     const double yk = plant.output() + D * up_prev;
-    const double e = r[k] - yk;
+    double seen = yk;
+    if (sensor.ym) {
+      if (sensor.noise) seen += sensor.noise[k];
+      if (sensor.quantum > 0.0) seen = sensor.quantum * std::nearbyint(seen / sensor.quantum);
+      sensor.ym[k] = seen;
+    }
+    const double e = r[k] - seen;
     sum_e += e;
     double uk = c.ce * e + c.cs * sum_e + c.cp * e_prev;
     if (uff) uk += uff[k];
@@ -56,8 +73,8 @@ struct LoopState {
 // y [µm] and u [input units] receive n samples each.
 template <class Plant>
 void run_loop(Plant& plant, const PidCoefficients& c, int delay, const double* r, const double* uff,
-              std::size_t n, double* y, double* u) {
-  LoopState<Plant> s{plant, c, static_cast<std::size_t>(delay), r, uff, y, u};
+              std::size_t n, double* y, double* u, const Sensor& sensor = {}) {
+  LoopState<Plant> s{plant, c, static_cast<std::size_t>(delay), r, uff, y, u, sensor};
   for (std::size_t k = 0; k < n; ++k) s.step(k);
 }
 

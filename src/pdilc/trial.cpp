@@ -1,6 +1,7 @@
 #include "pdilc/trial.hpp"
 
 #include <cmath>
+#include <random>
 
 namespace pdilc {
 
@@ -46,9 +47,30 @@ namespace {
 
 // What the loop of one axis reads: the PID's reference (r, or r + l in the serial
 // architecture) and the feedforward (l in the parallel architecture).
-AxisRun prepare(const std::vector<double>& ref, const double* l, Architecture arch,
-                AxisTrace& out) {
+AxisRun prepare(const std::vector<double>& ref, const double* l, Architecture arch, AxisTrace& out,
+                const Measurement& m, int axis, int trial) {
   const std::size_t n = ref.size();
+  Sensor sensor;
+  if (m.active()) {
+    // Non-repeating: the noise of each trial and axis comes from its own seed sequence.
+    out.ym.resize(n), out.em.resize(n);
+    sensor.ym = out.ym.data();
+    sensor.quantum = m.quantization_um;
+    if (m.noise_um > 0.0) {
+      std::seed_seq seq{static_cast<std::uint32_t>(m.seed),
+                        static_cast<std::uint32_t>(m.seed >> 32), static_cast<std::uint32_t>(trial),
+                        static_cast<std::uint32_t>(axis)};
+      std::mt19937_64 rng(seq);
+      std::normal_distribution<double> normal(0.0, m.noise_um);
+      out.noise.resize(n);
+      for (double& v : out.noise) v = normal(rng);
+      sensor.noise = out.noise.data();
+    } else {
+      out.noise.clear();
+    }
+  } else {
+    out.ym.clear(), out.em.clear(), out.noise.clear();
+  }
   if (out.r.size() != n) out.r = ref;  // the reference never changes for a runner
   out.y.resize(n), out.e.resize(n), out.u.resize(n);
   if (l)
@@ -59,9 +81,9 @@ AxisRun prepare(const std::vector<double>& ref, const double* l, Architecture ar
     // The PID sees r + l; the error is still measured against r.
     out.scratch.resize(n);
     for (std::size_t k = 0; k < n; ++k) out.scratch[k] = ref[k] + l[k];
-    return {out.scratch.data(), nullptr, out.y.data(), out.u.data()};
+    return {out.scratch.data(), nullptr, out.y.data(), out.u.data(), sensor};
   }
-  return {ref.data(), l, out.y.data(), out.u.data()};
+  return {ref.data(), l, out.y.data(), out.u.data(), sensor};
 }
 
 // e = r - y, and the check that the run stayed finite; the RMS of e.
@@ -75,6 +97,7 @@ double errors(const std::vector<double>& ref, AxisTrace& out, const AxisSimulato
     ss += e * e;
     guard += out.u[k] * 0.0;  // NaN or inf anywhere in u makes this NaN
   }
+  for (std::size_t k = 0; k < out.em.size(); ++k) out.em[k] = ref[k] - out.ym[k];
   if (!std::isfinite(ss) || !std::isfinite(guard)) {
     std::size_t k = 0;
     while (k < n && std::isfinite(out.y[k]) && std::isfinite(out.u[k])) ++k;
@@ -86,26 +109,27 @@ double errors(const std::vector<double>& ref, AxisTrace& out, const AxisSimulato
 
 }  // namespace
 
-void TrialRunner::run_axis(int axis, const double* l, Architecture arch, AxisTrace& out) const {
+void TrialRunner::run_axis(int axis, const double* l, Architecture arch, AxisTrace& out,
+                           int trial) const {
   const std::vector<double>& ref = axis == 0 ? trajectory_->x : trajectory_->y;
-  const AxisRun io = prepare(ref, l, arch, out);
   const AxisSimulator& sim = this->axis(axis);
-  sim.run(io.r, io.uff, ref.size(), io.y, io.u);
+  const AxisRun io = prepare(ref, l, arch, out, sim.axis().measurement, axis, trial);
+  sim.run(io.r, io.uff, ref.size(), io.y, io.u, io.sensor);
   out.error_rms = errors(ref, out, sim, *trajectory_);
 }
 
 void TrialRunner::run(const double* lx, const double* ly, Architecture arch, TrialTrace& out,
-                      ContourMode contour) const {
+                      ContourMode contour, int trial) const {
   if (x_.integrator() == Integrator::exact && y_.integrator() == Integrator::exact) {
     // Both axes in one pass (their loops are independent).
-    const AxisRun a = prepare(trajectory_->x, lx, arch, out.x);
-    const AxisRun b = prepare(trajectory_->y, ly, arch, out.y);
+    const AxisRun a = prepare(trajectory_->x, lx, arch, out.x, x_.axis().measurement, 0, trial);
+    const AxisRun b = prepare(trajectory_->y, ly, arch, out.y, y_.axis().measurement, 1, trial);
     simulate_exact_pair(x_.linear_loop(), a, y_.linear_loop(), b, size());
     out.x.error_rms = errors(trajectory_->x, out.x, x_, *trajectory_);
     out.y.error_rms = errors(trajectory_->y, out.y, y_, *trajectory_);
   } else {
-    run_axis(0, lx, arch, out.x);
-    run_axis(1, ly, arch, out.y);
+    run_axis(0, lx, arch, out.x, trial);
+    run_axis(1, ly, arch, out.y, trial);
   }
   finish(out, contour);
 }

@@ -12,14 +12,21 @@
 namespace pdilc {
 
 struct AxisTrace {
-  std::vector<double> r;        // reference [µm]
-  std::vector<double> y;        // measured output [µm]
-  std::vector<double> e;        // tracking error r - y [µm]
-  std::vector<double> u;        // controller output (PID + feedforward) [input units]
-  std::vector<double> l;        // learned signal applied in this trial (empty: none)
+  std::vector<double> r;  // reference [µm]
+  std::vector<double> y;  // true output [µm]
+  std::vector<double> e;  // tracking error r - y [µm]
+  std::vector<double> u;  // controller output (PID + feedforward) [input units]
+  std::vector<double> l;  // learned signal applied in this trial (empty: none)
+  // With a measurement model (AxisModel::measurement), what the controller saw; else empty.
+  std::vector<double> ym;       // measured output [µm]
+  std::vector<double> em;       // measured error r - ym [µm]
+  std::vector<double> noise;    // the trial's noise samples [µm]
   std::vector<double> scratch;  // reference the PID sees in the serial architecture
   double error_rms = 0.0;       // RMS of e [µm]
   double rms_e() const;
+  // What a controller knows: the measured output and error (the true ones without a model).
+  const std::vector<double>& seen_y() const { return ym.empty() ? y : ym; }
+  const std::vector<double>& seen_e() const { return em.empty() ? e : em; }
 };
 
 struct TrialTrace {
@@ -41,10 +48,11 @@ class TrialRunner {
 
   // Runs one trial with learned signals lx, ly (nullptr: none) entering as `arch` says.
   // Fills `out` (reusing its storage); computes the exact contour error when `contour`.
+  // `trial` numbers the trial for the measurement noise (new noise in every trial).
   void run(const double* lx, const double* ly, Architecture arch, TrialTrace& out,
-           ContourMode contour = ContourMode::per_sample) const;
+           ContourMode contour = ContourMode::per_sample, int trial = 0) const;
   // Runs one axis alone (the master, which depends on nothing else).
-  void run_axis(int axis, const double* l, Architecture arch, AxisTrace& out) const;
+  void run_axis(int axis, const double* l, Architecture arch, AxisTrace& out, int trial = 0) const;
   // Fills the RMS values and (when `contour`) the exact contour error of a trace whose axes
   // have been run.
   void finish(TrialTrace& trace, ContourMode contour = ContourMode::per_sample) const;

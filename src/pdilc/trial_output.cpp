@@ -85,6 +85,11 @@ void write_trial_csv(const std::string& path, const Trajectory& tr, const TrialT
                                   "y_ref", "y",     "y_err", "y_u",   "y_learned", "contour"};
   std::vector<const std::vector<double>*> cols{&tr.t,  &t.x.r, &t.x.y, &t.x.e, &t.x.u, l(t.x),
                                                &t.y.r, &t.y.y, &t.y.e, &t.y.u, l(t.y), &t.contour};
+  if (!t.x.ym.empty() || !t.y.ym.empty()) {
+    // What the controller measured (the measurement model's noise and resolution).
+    header.insert(header.end(), {"x_measured", "y_measured"});
+    cols.insert(cols.end(), {t.x.ym.empty() ? &t.x.y : &t.x.ym, t.y.ym.empty() ? &t.y.y : &t.y.ym});
+  }
   if (est) {
     header.insert(header.end(),
                   {"contour_koren_linear", "contour_koren_circular", "contour_yeh_hsu"});

@@ -36,6 +36,78 @@ void read_stddev(const std::string& file, std::vector<double>& num, std::vector<
   }
 }
 
+// Fills every option the command line did not give from the [tune] table of a scenario file.
+template <class Opts>
+void apply_scenario_file(Opts& o, const CLI::App& sub) {
+  const TomlValue doc = parse_toml_file(o.scenario_file);
+  const TomlTable root(doc, "");
+  root.allow_only({"tune"});
+  const TomlTable t = root.table("tune");
+  t.allow_only({"stage",         "trajectory",    "axis_x",        "axis_y",
+                "controller",    "iterations",    "free",          "fix",
+                "architectures", "leads",         "q_order",       "weight_axes",
+                "weight_speed",  "ms_max",        "rho_margin",    "monotonic_margin",
+                "u_max",         "u_auto_factor", "u_margin",      "seed",
+                "global_points", "local_starts",  "max_evals",     "max_time_s",
+                "threads",       "robust",        "robust_plants", "out"});
+  const auto unset = [&](const char* option) { return sub.count(option) == 0; };
+  const auto text = [&](const char* key, const char* option, std::string& field) {
+    if (t.has(key) && unset(option)) field = t.string_or(key, field);
+  };
+  const auto number = [&](const char* key, const char* option, double& field) {
+    if (t.has(key) && unset(option)) field = t.number(key);
+  };
+  const auto integer = [&](const char* key, const char* option, auto& field) {
+    if (t.has(key) && unset(option))
+      field = static_cast<std::decay_t<decltype(field)>>(t.integer_or(key, 0));
+  };
+  const auto joined = [&](const char* key, const char* option, std::string& field) {
+    if (!t.has(key) || !unset(option)) return;
+    std::string v;
+    if (t.value().at(key).is_array()) {
+      if (std::string(key) == "leads") {
+        for (double m : t.numbers(key))
+          v += (v.empty() ? "" : ",") + std::to_string(static_cast<long>(m));
+      } else {
+        for (const auto& a : t.strings(key)) v += (v.empty() ? "" : ",") + a;
+      }
+    } else {
+      v = t.string_or(key, "");
+    }
+    field = v;
+  };
+  text("stage", "--stage", o.scenario.stage);
+  text("trajectory", "--trajectory", o.scenario.trajectory);
+  text("axis_x", "--axis-x", o.scenario.axis_x);
+  text("axis_y", "--axis-y", o.scenario.axis_y);
+  text("controller", "--controller", o.controller);
+  text("out", "--out", o.out);
+  joined("architectures", "--architectures", o.architectures);
+  joined("leads", "--leads", o.leads);
+  if (t.has("free") && unset("--free")) o.free = t.strings("free");
+  if (t.has("fix") && unset("--fix")) o.fix = t.strings("fix");
+  integer("iterations", "--iterations", o.s.iterations);
+  integer("q_order", "--q-order", o.s.q_order);
+  number("weight_axes", "--weight-axes", o.s.weight_axes);
+  number("weight_speed", "--weight-speed", o.s.weight_speed);
+  number("ms_max", "--ms-max", o.s.ms_max);
+  number("rho_margin", "--rho-margin", o.s.rho_margin);
+  number("monotonic_margin", "--monotonic-margin", o.s.monotonic_margin);
+  if (t.has("u_max") && unset("--u-max"))
+    o.s.u_max = t.value().at("u_max").is_string() ? t.string_or("u_max", "auto")
+                                                  : std::to_string(t.number("u_max"));
+  number("u_auto_factor", "--u-auto-factor", o.s.u_auto_factor);
+  number("u_margin", "--u-margin", o.s.u_margin);
+  integer("seed", "--seed", o.s.seed);
+  integer("global_points", "--global-points", o.s.global_points);
+  integer("local_starts", "--local-starts", o.s.local_starts);
+  integer("max_evals", "--max-evals", o.s.max_evals);
+  number("max_time_s", "--max-time", o.s.max_time_s);
+  integer("threads", "--threads", o.s.threads);
+  integer("robust_plants", "--robust-plants", o.s.robust_plants);
+  if (t.has("robust") && unset("--robust")) o.s.robust = t.boolean_or("robust", false);
+}
+
 }  // namespace
 
 void add_tune_command(CLI::App& app) {
@@ -48,6 +120,7 @@ void add_tune_command(CLI::App& app) {
     std::vector<std::string> free, fix;
     TuneSettings s;
     bool json = false, no_report = false;
+    std::string scenario_file;
   };
   auto o = std::make_shared<Opts>();
   o->scenario.add_to(sub, false);
@@ -100,7 +173,11 @@ void add_tune_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--no-report", o->no_report, "no report directory");
   sub->add_flag("--json", o->json, "print a JSON document on stdout");
-  on_run(sub, [o]() {
+  sub->add_option("--scenario", o->scenario_file,
+                  "TOML file with a [tune] table: any of these options (docs/tuning.md); the "
+                  "command line wins");
+  on_run(sub, [o, sub]() {
+    if (!o->scenario_file.empty()) apply_scenario_file(*o, *sub);
     TuneRequest req;
     req.stage = o->scenario.load_stage();
     req.trajectory = o->scenario.load_trajectory(req.stage);

@@ -251,7 +251,14 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
      << "Stage: " << stage.description << ", Ts = " << stage.ts_s * 1e3
      << " ms. Learning: " << r.settings.iterations
      << " iterations, Q = " << r.settings.q.to_string() << ", lead m = " << r.settings.lead << ", "
-     << to_string(r.settings.architecture) << " architecture (Fig. 4), Table 1's gains.\n\n";
+     << to_string(r.settings.architecture) << " architecture (Fig. 4), Table 1's gains.\n\n"
+     << "Why these settings: the paper gives no Q filter (so Q = I unless --q says otherwise), eq. "
+        "(5) "
+        "learns from e(k+1) (lead 1), and Fig. 4 adds the learned signal to the PID output (the "
+        "parallel "
+        "architecture). Nothing here is tuned toward the paper's numbers; only the trajectories' "
+        "dimensions "
+        "were calibrated, against the feedback-only rows (docs/trajectories.md).\n\n";
   for (const auto& s : r.scenarios) {
     md << "## " << s.name << "\n\n"
        << s.trajectory.description << "\n\nPaper numbers: " << s.paper_source << ".\n\n"

@@ -148,6 +148,21 @@ std::vector<double> TomlTable::numbers(const std::string& key) const {
   return out;
 }
 
+std::vector<std::string> TomlTable::strings(const std::string& key) const {
+  if (!has(key)) fail_at(key, "missing (expected an array of strings)");
+  const auto& v = table_->at(key);
+  if (!v.is_array()) fail_at(key, "expected an array of strings, got " + type_name(v));
+  std::vector<std::string> out;
+  const auto& arr = v.as_array();
+  for (std::size_t i = 0; i < arr.size(); ++i) {
+    if (!arr[i].is_string())
+      fail(toml_where(arr[i]), ": ", field(key), "[", i, "]: expected a string, got ",
+           type_name(arr[i]));
+    out.push_back(arr[i].as_string().str);
+  }
+  return out;
+}
+
 std::optional<TomlTable> TomlTable::optional_table(const std::string& key) const {
   if (!has(key)) return std::nullopt;
   const auto& v = table_->at(key);

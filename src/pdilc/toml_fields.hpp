@@ -35,6 +35,7 @@ class TomlTable {
   std::string string_or(const std::string& key, const std::string& fallback) const;
   bool boolean_or(const std::string& key, bool fallback) const;
   std::vector<double> numbers(const std::string& key) const;  // required array of numbers
+  std::vector<std::string> strings(const std::string& key) const;  // required array of strings
   std::optional<TomlTable> optional_table(const std::string& key) const;
   TomlTable table(const std::string& key) const;  // required
 

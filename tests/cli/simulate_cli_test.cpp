@@ -124,3 +124,29 @@ TEST_CASE("tune refuses bad input and writes no tuned config", "[cli][tune][bad-
   bad("tune --controller fb --out " + dir, "has nothing to learn");
   CHECK_FALSE(fs::exists(dir + "/tuned.toml"));
 }
+
+TEST_CASE("tune --scenario: the file's settings apply, the command line wins", "[cli][tune]") {
+  const std::string dir = test::scratch_dir("tune_scenario");
+  test::write_text(
+      dir + "/s.toml",
+      "[tune]\ncontroller = \"tdilc\"\niterations = 5\narchitectures = [\"serial\"]\n"
+      "max_evals = 12\nglobal_points = 8\nlocal_starts = 1\nu_max = \"none\"\nfree = "
+      "[\"fb.x.kp=1:10:log\"]\n"
+      // the known-feasible learning law of tests/tuning/tune_test.cpp, fixed
+      "fix = [\"learn.x.kp=0.3\", \"learn.y.kp=0.3\", \"learn.x.kd=0\", \"learn.y.kd=0\", "
+      "\"q.cutoff_hz=2\", \"q.forget=1\", \"fb.y.kp=3\", \"fb.y.ki=2\", \"fb.y.kd=1\", "
+      "\"fb.x.ki=1\", \"fb.x.kd=1\"]\n");
+  const auto r = test::run_cli("tune --scenario " + dir + "/s.toml --no-report --json");
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["evaluations"].get<long>() <= 12);
+  CHECK(j["tuned"]["gains"]["architecture"] == "serial");
+  CHECK(j["tuned"]["gains"]["feedback"]["x"]["kp"].get<double>() >= 1.0);
+  CHECK(j["tuned"]["gains"]["feedback"]["x"]["kp"].get<double>() <= 10.0);
+  const auto o =
+      test::run_cli("tune --scenario " + dir + "/s.toml --max-evals 6 --no-report --json");
+  REQUIRE(o.status == 0);
+  CHECK(nlohmann::json::parse(o.out)["evaluations"].get<long>() <= 6);
+  test::write_text(dir + "/bad.toml", "[tune]\niterations = 5\nmax_evalz = 3\n");
+  bad("tune --scenario " + dir + "/bad.toml", "bad.toml:3: tune.max_evalz: unknown key");
+}

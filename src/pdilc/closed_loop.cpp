@@ -43,30 +43,44 @@ void run_fixed(const AxisLoop& l, const double* r, const double* uff, std::size_
   run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u, sensor);
 }
 
+// The sample-k coupling of PDILC (PositionCoupling), inlined into the pair loop.
+struct Coupler {
+  const PositionCoupling& c;
+  const double* master;
+  inline void operator()(std::size_t k) const {
+    const double v = c.table[c.grid->cell(master[k])];
+    c.learned[k] = v;
+    if (c.r_pid) c.r_pid[k] = c.ref[k] + v;
+  }
+};
+
 template <int NA, int NB>
 void run_pair_fixed(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b,
-                    std::size_t n) {
+                    std::size_t n, const PositionCoupling* coupling) {
   FixedZoh<NA> pa(la.plant);
   FixedZoh<NB> pb(lb.plant);
   LoopState<FixedZoh<NA>> sa{
       pa, la.coeffs, static_cast<std::size_t>(la.delay_samples), a.r, a.uff, a.y, a.u, a.sensor};
   LoopState<FixedZoh<NB>> sb{
       pb, lb.coeffs, static_cast<std::size_t>(lb.delay_samples), b.r, b.uff, b.y, b.u, b.sensor};
-  run_loop_pair(sa, sb, n);
+  if (coupling)
+    run_loop_coupled(sa, sb, n, Coupler{*coupling, a.sensor.ym ? a.sensor.ym : a.y});
+  else
+    run_loop_pair(sa, sb, n);
 }
 
 template <int NA>
 bool run_pair_a(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const AxisRun& b,
-                std::size_t n) {
+                std::size_t n, const PositionCoupling* coupling) {
   switch (lb.plant.order()) {
     case 1:
-      return run_pair_fixed<NA, 1>(la, lb, a, b, n), true;
+      return run_pair_fixed<NA, 1>(la, lb, a, b, n, coupling), true;
     case 2:
-      return run_pair_fixed<NA, 2>(la, lb, a, b, n), true;
+      return run_pair_fixed<NA, 2>(la, lb, a, b, n, coupling), true;
     case 3:
-      return run_pair_fixed<NA, 3>(la, lb, a, b, n), true;
+      return run_pair_fixed<NA, 3>(la, lb, a, b, n, coupling), true;
     case 4:
-      return run_pair_fixed<NA, 4>(la, lb, a, b, n), true;
+      return run_pair_fixed<NA, 4>(la, lb, a, b, n, coupling), true;
     default:
       return false;
   }
@@ -75,28 +89,33 @@ bool run_pair_a(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, const 
 }  // namespace
 
 void simulate_exact_pair(const AxisLoop& la, const AxisRun& a, const AxisLoop& lb, const AxisRun& b,
-                         std::size_t n) {
+                         std::size_t n, const PositionCoupling* coupling) {
   bool done = false;
   switch (la.plant.order()) {
     case 1:
-      done = run_pair_a<1>(la, lb, a, b, n);
+      done = run_pair_a<1>(la, lb, a, b, n, coupling);
       break;
     case 2:
-      done = run_pair_a<2>(la, lb, a, b, n);
+      done = run_pair_a<2>(la, lb, a, b, n, coupling);
       break;
     case 3:
-      done = run_pair_a<3>(la, lb, a, b, n);
+      done = run_pair_a<3>(la, lb, a, b, n, coupling);
       break;
     case 4:
-      done = run_pair_a<4>(la, lb, a, b, n);
+      done = run_pair_a<4>(la, lb, a, b, n, coupling);
       break;
     default:
       break;
   }
-  if (!done) {
-    simulate_exact(la, a.r, a.uff, n, a.y, a.u, a.sensor);
-    simulate_exact(lb, b.r, b.uff, n, b.y, b.u, b.sensor);
+  if (done) return;
+  // Higher orders: one axis after the other (the coupling needs only a's finished output).
+  simulate_exact(la, a.r, a.uff, n, a.y, a.u, a.sensor);
+  if (coupling) {
+    const double* master = a.sensor.ym ? a.sensor.ym : a.y;
+    const Coupler couple{*coupling, master};
+    for (std::size_t k = 0; k < n; ++k) couple(k);
   }
+  simulate_exact(lb, b.r, b.uff, n, b.y, b.u, b.sensor);
 }
 
 AxisLoop AxisLoop::from_axis(const AxisModel& axis, double ts_s, const std::string& name) {

@@ -6,6 +6,7 @@
 
 #include "pdilc/architecture.hpp"
 #include "pdilc/loop.hpp"
+#include "pdilc/position_grid.hpp"
 #include "plants/stage.hpp"
 #include "plants/zoh.hpp"
 
@@ -36,10 +37,23 @@ struct AxisRun {
   double* u;
   Sensor sensor{};
 };
+// PDILC's coupling of a slave to its master within one sample: value = table[grid.cell(m(k))]
+// with m the master's measured output (a's ym, or y without a sensor); the slave's learned
+// signal l(k) = value, and in the serial architecture its reference r_pid(k) = ref(k) + value.
+struct PositionCoupling {
+  const PositionGrid* grid = nullptr;
+  const double* table = nullptr;
+  double* learned = nullptr;    // receives l(k) (b's uff in the parallel architecture)
+  const double* ref = nullptr;  // serial: b's true reference ...
+  double* r_pid = nullptr;      // ... and the reference its PID sees (b's r)
+};
+
 // Two independent axes in one pass (same results as two simulate_exact calls, faster: the two
-// loops' dependency chains overlap).
+// loops' dependency chains overlap). With `coupling`, b's learned signal is looked up from a's
+// output sample by sample (same results as simulating a, looking up, then simulating b).
 void simulate_exact_pair(const AxisLoop& a_loop, const AxisRun& a, const AxisLoop& b_loop,
-                         const AxisRun& b, std::size_t n);
+                         const AxisRun& b, std::size_t n,
+                         const PositionCoupling* coupling = nullptr);
 
 // The closed loop from the learned signal l to the output y as a discrete state space
 //   xi(k+1) = A xi(k) + B l(k),  y(k) = C xi(k)   (strictly proper: h(0) = 0)

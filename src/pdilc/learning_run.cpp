@@ -42,6 +42,8 @@ struct Workspace {
   std::vector<double> previous[2];  // the table applied in the last accepted trial
   std::vector<double> err_grid;     // errors on the learning grid
   std::vector<double> applied[2];   // time signal applied (PDILC lookups)
+  std::vector<std::size_t> master_cells;  // PDILC: grid cell of the master reference x_d(k)
+  Crossings slave_crossings;              // PDILC: Ψ of the measured master, per trial
 };
 
 bool finite_record(const IterationRecord& r) {
@@ -94,6 +96,12 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
       ws.applied[a].resize(n);
     }
     ws.err_grid.resize(M);
+    if (pdilc) {
+      // The master's table is looked up at its reference: the same cells in every trial.
+      ws.master_cells.resize(n);
+      for (std::size_t k = 0; k < n; ++k)
+        ws.master_cells[k] = s.grid.cell(s.master_ref_positions[k]);
+    }
   }
 
   // Two trial buffers: `trace` receives the running trial, run.last holds the last accepted one
@@ -121,21 +129,16 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
         runner.run(have_signal ? ws.table[0].data() : nullptr,
                    have_signal ? ws.table[1].data() : nullptr, s.architecture, trace, mode, j);
       } else {
-        AxisTrace& tm = master == 0 ? trace.x : trace.y;
-        AxisTrace& ts = master == 0 ? trace.y : trace.x;
-        // Master: its table looked up at its reference position.
-        if (have_signal)
-          lookup_position_table(s.grid, ws.table[master].data(), s.master_ref_positions.data(), n,
-                                ws.applied[master].data());
-        runner.run_axis(master, have_signal ? ws.applied[master].data() : nullptr, s.architecture,
-                        tm, j);
-        // Slave: its table looked up at the master position measured at each sample (causal).
-        if (have_signal)
-          lookup_position_table(s.grid, ws.table[slave].data(), tm.seen_y().data(), n,
-                                ws.applied[slave].data());
-        runner.run_axis(slave, have_signal ? ws.applied[slave].data() : nullptr, s.architecture, ts,
-                        j);
-        runner.finish(trace, mode);
+        // Master: its table looked up at its reference position; slave: its table looked up
+        // at the master position measured at each sample (causal), inside the trial.
+        if (have_signal) {
+          const double* table = ws.table[master].data();
+          double* out = ws.applied[master].data();
+          for (std::size_t k = 0; k < n; ++k) out[k] = table[ws.master_cells[k]];
+        }
+        runner.run_position(master, have_signal ? ws.applied[master].data() : nullptr, s.grid,
+                            have_signal ? ws.table[slave].data() : nullptr, s.architecture, trace,
+                            mode, j);
       }
     } catch (const Error& e) {
       if (j == 0) throw;  // the feedback-only trial itself failed: bad input, not an outcome
@@ -175,8 +178,8 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
         // Slave error in the position domain: the contour at the node minus the slave output at
         // the moment the measured master passes the node.
         const AxisTrace& tm = master == 0 ? done.x : done.y;
-        const Crossings c = find_crossings(s.grid, tm.seen_y().data(), n);
-        sample_at_crossings(c, at.seen_y().data(), ws.err_grid.data());
+        find_crossings(s.grid, tm.seen_y().data(), n, ws.slave_crossings);
+        sample_at_crossings(ws.slave_crossings, at.seen_y().data(), ws.err_grid.data());
         for (std::size_t i = 0; i < M; ++i) ws.err_grid[i] = s.slave_ref_nodes[i] - ws.err_grid[i];
         e = ws.err_grid.data();
       }

@@ -46,8 +46,9 @@ struct LoopState {
   double D = plant.feedthrough();
   double sum_e = 0.0, e_prev = 0.0, up_prev = 0.0;
 
-  // Sample k of the loop semantics above.
-  inline void step(std::size_t k) {
+  // Sample k of the loop semantics above. Always inlined: a call per sample would cost a third
+  // of the loop (measured in bench_learning when the compiler chose not to inline it).
+  __attribute__((always_inline)) inline void step(std::size_t k) {
     const double yk = plant.output() + D * up_prev;
     double seen = yk;
     if (sensor.ym) {
@@ -84,6 +85,18 @@ template <class PlantA, class PlantB>
 void run_loop_pair(LoopState<PlantA>& a, LoopState<PlantB>& b, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) {
     a.step(k);
+    b.step(k);
+  }
+}
+
+// Two loops where b's input at sample k depends on a's output at that sample (PDILC: the
+// slave's table is looked up at the master position measured at sample k): couple(k) runs
+// between a.step(k) and b.step(k) and writes b's reference or feedforward for sample k.
+template <class PlantA, class PlantB, class Couple>
+void run_loop_coupled(LoopState<PlantA>& a, LoopState<PlantB>& b, std::size_t n, Couple&& couple) {
+  for (std::size_t k = 0; k < n; ++k) {
+    a.step(k);
+    couple(k);
     b.step(k);
   }
 }

@@ -21,23 +21,19 @@ PositionGrid PositionGrid::covering(double x_begin, double x_end, double dx) {
   return g;
 }
 
-std::size_t PositionGrid::cell(double x) const {
-  // The small tolerance keeps a master that sits exactly on a node (to rounding) in that node's
-  // cell, so that a master advancing exactly dx per sample uses node k at sample k.
-  const double c = std::floor((x - x0) / dx + 1e-9);
-  if (!(c > 0.0)) return 0;  // also catches NaN
-  const auto i = static_cast<std::size_t>(c);
-  return i < nodes ? i : nodes - 1;
-}
-
 void lookup_position_table(const PositionGrid& grid, const double* table, const double* master,
                            std::size_t n, double* out) {
   for (std::size_t k = 0; k < n; ++k) out[k] = table[grid.cell(master[k])];
 }
 
 Crossings find_crossings(const PositionGrid& grid, const double* master, std::size_t n) {
-  require(n >= 1, "find_crossings: expected at least one sample");
   Crossings c;
+  find_crossings(grid, master, n, c);
+  return c;
+}
+
+void find_crossings(const PositionGrid& grid, const double* master, std::size_t n, Crossings& c) {
+  require(n >= 1, "find_crossings: expected at least one sample");
   c.k_lo.resize(grid.nodes), c.k_hi.resize(grid.nodes), c.w.resize(grid.nodes);
   std::size_t i = 0;
   const double tol = 1e-9 * grid.dx;
@@ -65,7 +61,6 @@ Crossings find_crossings(const PositionGrid& grid, const double* master, std::si
     c.k_lo[i] = c.k_hi[i] = static_cast<std::uint32_t>(n - 1);
     c.w[i] = 1.0;
   }
-  return c;
 }
 
 void sample_at_crossings(const Crossings& c, const double* s, double* out) {

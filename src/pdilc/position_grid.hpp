@@ -13,6 +13,7 @@
 //    s(x_i) = (1 - w) s(k_lo) + w s(k_hi).
 // With a master that advances exactly dx per sample and starts on x0, both maps are the
 // identity and PDILC reduces to the time-domain law, eq. (20).
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -29,7 +30,15 @@ struct PositionGrid {
   static PositionGrid covering(double x_begin, double x_end, double dx);
   double node(std::size_t i) const { return x0 + dx * static_cast<double>(i); }
   // Cell index of position x: floor((x - x0)/dx) clamped to [0, nodes-1].
-  std::size_t cell(double x) const;
+  // Inline: PDILC looks it up once per sample inside the simulation loop.
+  std::size_t cell(double x) const {
+    // The small tolerance keeps a master that sits exactly on a node (to rounding) in that
+    // node's cell, so that a master advancing exactly dx per sample uses node k at sample k.
+    const double c = std::floor((x - x0) / dx + 1e-9);
+    if (!(c > 0.0)) return 0;  // also catches NaN
+    const auto i = static_cast<std::size_t>(c);
+    return i < nodes ? i : nodes - 1;
+  }
 };
 
 // Φ: out[k] = table[grid.cell(master[k])] for k < n.
@@ -45,6 +54,8 @@ struct Crossings {
 // Ψ: first passage of each node by `master` (n samples). A node at or below master[0] is
 // passed at sample 0; a node never reached takes the last sample and counts as unreached.
 Crossings find_crossings(const PositionGrid& grid, const double* master, std::size_t n);
+// The same into `out`, reusing its storage (the learning loop, once per trial).
+void find_crossings(const PositionGrid& grid, const double* master, std::size_t n, Crossings& out);
 // out[i] = s at the passage of node i.
 void sample_at_crossings(const Crossings& c, const double* signal, double* out);
 

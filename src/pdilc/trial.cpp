@@ -134,6 +134,51 @@ void TrialRunner::run(const double* lx, const double* ly, Architecture arch, Tri
   finish(out, contour);
 }
 
+void TrialRunner::run_position(int master, const double* master_l, const PositionGrid& grid,
+                               const double* slave_table, Architecture arch, TrialTrace& out,
+                               ContourMode contour, int trial) const {
+  const int slave = 1 - master;
+  AxisTrace& tm = master == 0 ? out.x : out.y;
+  AxisTrace& ts = master == 0 ? out.y : out.x;
+  const std::vector<double>& ref_m = master == 0 ? trajectory_->x : trajectory_->y;
+  const std::vector<double>& ref_s = master == 0 ? trajectory_->y : trajectory_->x;
+  const AxisSimulator& sim_m = axis(master);
+  const AxisSimulator& sim_s = axis(slave);
+  const std::size_t n = size();
+  if (sim_m.integrator() == Integrator::exact && sim_s.integrator() == Integrator::exact) {
+    const AxisRun a = prepare(ref_m, master_l, arch, tm, sim_m.axis().measurement, master, trial);
+    AxisRun b = prepare(ref_s, nullptr, arch, ts, sim_s.axis().measurement, slave, trial);
+    PositionCoupling c;
+    if (slave_table) {
+      ts.l.resize(n);
+      c.grid = &grid;
+      c.table = slave_table;
+      c.learned = ts.l.data();
+      if (arch == Architecture::serial) {
+        ts.scratch.resize(n);
+        c.ref = ref_s.data();
+        c.r_pid = ts.scratch.data();
+        b.r = ts.scratch.data();
+      } else {
+        b.uff = ts.l.data();
+      }
+    }
+    simulate_exact_pair(sim_m.linear_loop(), a, sim_s.linear_loop(), b, n,
+                        slave_table ? &c : nullptr);
+    tm.error_rms = errors(ref_m, tm, sim_m, *trajectory_);
+    ts.error_rms = errors(ref_s, ts, sim_s, *trajectory_);
+  } else {
+    run_axis(master, master_l, arch, tm, trial);
+    std::vector<double> ls;  // the slave's lookup (the slow integrator: an allocation is noise)
+    if (slave_table) {
+      ls.resize(n);
+      lookup_position_table(grid, slave_table, tm.seen_y().data(), n, ls.data());
+    }
+    run_axis(slave, slave_table ? ls.data() : nullptr, arch, ts, trial);
+  }
+  finish(out, contour);
+}
+
 void TrialRunner::finish(TrialTrace& out, ContourMode mode) const {
   out.rms_x = out.x.error_rms;
   out.rms_y = out.y.error_rms;

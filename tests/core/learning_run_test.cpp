@@ -189,3 +189,62 @@ TEST_CASE("a diverging run stops at the bound with its iteration and cause, all 
   CHECK(j["status"] == "diverged");
   REQUIRE_NOTHROW(write_run_outputs(test::scratch_dir("diverged"), st, tr, setup, run));
 }
+
+TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learning][pdilc]") {
+  Stage st = builtin_paper_stage();
+  st.x.measurement.noise_um = 0.05;  // the slave looks up at the *measured* master position
+  st.x.measurement.quantization_um = 0.01;
+  st.y.measurement.noise_um = 0.02;
+  const Trajectory tr = short_triangle(st);
+  const std::size_t n = tr.size();
+  const PositionGrid grid = PositionGrid::covering(0.0, 40.0, 0.05);
+  std::vector<double> master_l(n), table(grid.nodes);
+  for (std::size_t k = 0; k < n; ++k) master_l[k] = 0.3 * std::sin(0.01 * k);
+  for (std::size_t i = 0; i < grid.nodes; ++i) table[i] = 0.5 * std::cos(0.02 * i);
+
+  // A plant of order 5 takes the pair kernel's fallback (one axis after the other).
+  Stage high = st;
+  // The same loop, realised with order 5: num and den times (s + a) for a few a (cancelled poles).
+  const auto times_s_plus = [](const std::vector<double>& p, double a) {
+    std::vector<double> q(p.size() + 1, 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i) q[i] += p[i], q[i + 1] += a * p[i];
+    return q;
+  };
+  for (double a = 30.0; high.y.plant.order() < 5; a *= 2.0) {
+    high.y.plant.num = times_s_plus(high.y.plant.num, a);
+    high.y.plant.den = times_s_plus(high.y.plant.den, a);
+  }
+  auto stage = GENERATE_COPY(st, high);
+  auto arch = GENERATE(Architecture::parallel, Architecture::serial);
+  auto master = GENERATE(0, 1);
+  CAPTURE(stage.y.plant.order(), static_cast<int>(arch), master);
+  TrialRunner runner(stage, tr, Integrator::exact);
+  TrialTrace one;
+  runner.run_position(master, master_l.data(), grid, table.data(), arch, one, ContourMode::rms, 3);
+
+  // Reference: the master alone, the slave's table looked up at what the master measured, the
+  // slave alone.
+  TrialTrace ref;
+  AxisTrace& tm = master == 0 ? ref.x : ref.y;
+  AxisTrace& ts = master == 0 ? ref.y : ref.x;
+  runner.run_axis(master, master_l.data(), arch, tm, 3);
+  std::vector<double> ls(n);
+  lookup_position_table(grid, table.data(), tm.seen_y().data(), n, ls.data());
+  runner.run_axis(1 - master, ls.data(), arch, ts, 3);
+  runner.finish(ref, ContourMode::rms);
+
+  const AxisTrace& om = master == 0 ? one.x : one.y;
+  const AxisTrace& os = master == 0 ? one.y : one.x;
+  REQUIRE(os.l.size() == n);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    worst = std::max({worst, std::abs(om.y[k] - tm.y[k]), std::abs(os.y[k] - ts.y[k]),
+                      std::abs(os.u[k] - ts.u[k]), std::abs(os.l[k] - ls[k])});
+  }
+  CHECK(worst <= 1e-12);
+  CHECK(one.rms_contour == Approx(ref.rms_contour).epsilon(1e-12));
+  CHECK(one.rms_x == Approx(ref.rms_x).epsilon(1e-12));
+  CHECK(one.rms_y == Approx(ref.rms_y).epsilon(1e-12));
+  // The lookup moved the slave: the check above compares something that is not all zeros.
+  CHECK(rms_of(ls) > 0.1);
+}

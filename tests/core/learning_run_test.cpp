@@ -9,19 +9,12 @@
 #include "pdilc/json_util.hpp"
 #include "pdilc/trial_output.hpp"
 #include "plants/stage_file.hpp"
+#include "tests/test_trajectories.hpp"
 
 using namespace pdilc;
+using pdilc::test::short_triangle;
 
 namespace {
-
-Trajectory short_triangle(const Stage& st) {
-  TriangleSpec s = default_triangle_spec();
-  s.motion.length_um = 40.0;
-  s.motion.speed_um_s = 30.0;
-  s.height_um = 20.0;
-  s.round_um = 2.0;
-  return make_triangle(st.ts_s, s);
-}
 
 // An independent closed loop: the README's loop semantics written out with plain arrays from
 // the continuous state space, discretised here by a truncated Taylor series of e^{A Ts}

@@ -6,21 +6,10 @@
 
 #include "pdilc/learning_run.hpp"
 #include "plants/stage_file.hpp"
+#include "tests/test_trajectories.hpp"
 
 using namespace pdilc;
-
-namespace {
-
-Trajectory short_triangle(const Stage& st) {
-  TriangleSpec s = default_triangle_spec();
-  s.motion.length_um = 40.0;
-  s.motion.speed_um_s = 30.0;
-  s.height_um = 20.0;
-  s.round_um = 2.0;
-  return make_triangle(st.ts_s, s);
-}
-
-}  // namespace
+using pdilc::test::short_triangle;
 
 TEST_CASE("quantisation: the controller sees multiples of the resolution", "[measurement]") {
   Stage st = builtin_paper_stage();

@@ -15,19 +15,11 @@
 
 using namespace pdilc;
 using Catch::Contains;
+using pdilc::test::files_in;
+using pdilc::test::q;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::set<std::string> files_in(const std::string& dir) {
-  std::set<std::string> out;
-  if (!fs::exists(dir)) return out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out.insert(fs::relative(e.path(), dir).string());
-  return out;
-}
-
-std::string q(const std::string& s) { return "'" + s + "'"; }
 
 // The config's TOML with `from` (first occurrence after `after`) replaced by `to`.
 std::string tampered(const TunedConfig& c, const std::string& after, const std::string& from,

@@ -12,21 +12,9 @@
 
 using namespace pdilc;
 using Catch::Contains;
+using pdilc::test::files_in;
+using pdilc::test::q;
 namespace fs = std::filesystem;
-
-namespace {
-
-std::set<std::string> files_in(const std::string& dir) {
-  std::set<std::string> out;
-  if (!fs::exists(dir)) return out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out.insert(fs::relative(e.path(), dir).string());
-  return out;
-}
-
-std::string q(const std::string& s) { return "'" + s + "'"; }
-
-}  // namespace
 
 TEST_CASE("pdilc export writes every format with units and sample time in each file",
           "[export][cli]") {

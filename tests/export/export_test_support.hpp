@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <tuple>
 
@@ -16,6 +18,19 @@
 #include "tuning/tuned_config.hpp"
 
 namespace pdilc::test {
+
+// Every file under `dir` (relative paths); empty when `dir` does not exist.
+inline std::set<std::string> files_in(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::set<std::string> out;
+  if (!fs::exists(dir)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out.insert(fs::relative(e.path(), dir).string());
+  return out;
+}
+
+// s in single quotes, for a shell command line.
+inline std::string q(const std::string& s) { return "'" + s + "'"; }
 
 // A short learning run and its tuned config: the run keeps the last trial, whose applied learned
 // signals (run.last.x.l, run.last.y.l) are the simulator's feedforward that exports must

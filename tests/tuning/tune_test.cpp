@@ -6,20 +6,12 @@
 #include <cmath>
 
 #include "plants/stage_file.hpp"
+#include "tests/test_trajectories.hpp"
 
 using namespace pdilc;
+using pdilc::test::short_triangle;
 
 namespace {
-
-// A short triangle (about 1.6 s) keeps the tests fast; the physics is the paper's stage.
-Trajectory short_triangle(const Stage& st) {
-  TriangleSpec s = default_triangle_spec();
-  s.motion.length_um = 40.0;
-  s.motion.speed_um_s = 30.0;
-  s.height_um = 20.0;
-  s.round_um = 2.0;
-  return make_triangle(st.ts_s, s);
-}
 
 TuneSettings fast_settings() {
   TuneSettings s;

@@ -34,16 +34,6 @@ struct Case {
   DelayMode delay = DelayMode::kNone;
 };
 
-TransferFunction times(const TransferFunction& a, const TransferFunction& b) {
-  auto conv = [](const std::vector<double>& x, const std::vector<double>& y) {
-    std::vector<double> z(x.size() + y.size() - 1, 0.0);
-    for (size_t i = 0; i < x.size(); ++i)
-      for (size_t j = 0; j < y.size(); ++j) z[i + j] += x[i] * y[j];
-    return z;
-  };
-  return {conv(a.num, b.num), conv(a.den, b.den)};
-}
-
 double peak_of(const std::vector<double>& y) {
   double p = 0.0;
   for (double v : y) p = std::max(p, std::abs(v - y.front()));
@@ -119,7 +109,7 @@ int main(int argc, char** argv) {
        {1, 2}},
       {"Gx, PRBS 1 ms, 100 s", st.x.plant, 0, 0.0, prbs_input(100000, 500, 1, 1.0, 7), {2, 2}},
       {"3rd order, square 1 s, 10 s",
-       times({{2.0}, {1.0, 2.0}}, {{w3 * w3}, {1.0, 0.6 * w3, w3 * w3}}),
+       series({{2.0}, {1.0, 2.0}}, {{w3 * w3}, {1.0, 0.6 * w3, w3 * w3}}),
        0,
        0.0,
        square_input(10000, 200, 1000, 1.0),

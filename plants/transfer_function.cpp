@@ -68,6 +68,18 @@ bool TransferFunction::is_stable() const {
   return true;
 }
 
+std::vector<double> polynomial_product(const std::vector<double>& p, const std::vector<double>& q) {
+  if (p.empty() || q.empty()) return {};
+  std::vector<double> r(p.size() + q.size() - 1, 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = 0; j < q.size(); ++j) r[i + j] += p[i] * q[j];
+  return r;
+}
+
+TransferFunction series(const TransferFunction& a, const TransferFunction& b) {
+  return {polynomial_product(a.num, b.num), polynomial_product(a.den, b.den)};
+}
+
 ContinuousStateSpace to_state_space(const TransferFunction& tf) {
   tf.validate("transfer function");
   const int n = tf.order();

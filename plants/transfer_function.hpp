@@ -24,6 +24,11 @@ struct TransferFunction {
   bool is_stable() const;  // every pole strictly in the left half plane
 };
 
+// The series connection a(s) b(s): numerators and denominators multiplied (no cancellation).
+TransferFunction series(const TransferFunction& a, const TransferFunction& b);
+// The product of two polynomials in descending powers.
+std::vector<double> polynomial_product(const std::vector<double>& p, const std::vector<double>& q);
+
 // Roots of a polynomial with real coefficients in descending powers (companion matrix).
 std::vector<std::complex<double>> polynomial_roots(const std::vector<double>& coeffs);
 

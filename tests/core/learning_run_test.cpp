@@ -198,14 +198,8 @@ TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learn
   // A plant of order 5 takes the pair kernel's fallback (one axis after the other).
   Stage high = st;
   // The same loop, realised with order 5: num and den times (s + a) for a few a (cancelled poles).
-  const auto times_s_plus = [](const std::vector<double>& p, double a) {
-    std::vector<double> q(p.size() + 1, 0.0);
-    for (std::size_t i = 0; i < p.size(); ++i) q[i] += p[i], q[i + 1] += a * p[i];
-    return q;
-  };
   for (double a = 30.0; high.y.plant.order() < 5; a *= 2.0) {
-    high.y.plant.num = times_s_plus(high.y.plant.num, a);
-    high.y.plant.den = times_s_plus(high.y.plant.den, a);
+    high.y.plant = series(high.y.plant, TransferFunction{{1.0, a}, {1.0, a}});
   }
   auto stage = GENERATE_COPY(st, high);
   auto arch = GENERATE(Architecture::parallel, Architecture::serial);

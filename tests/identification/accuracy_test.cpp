@@ -64,7 +64,7 @@ TEST_CASE("accuracy: the paper's Gx (biproper, zero at 2000 rad/s) under a PRBS"
 TEST_CASE("accuracy: a third-order plant under several steps", "[identification][accuracy]") {
   // (s + 2)(s^2 + 2 0.3 w s + w^2), w = 2 pi 1.5 rad/s: a slow real pole under a resonance.
   const double w = 2 * M_PI * 1.5, z = 0.3, p = 2.0;
-  TrueCase c{times({{p}, {1.0, p}}, {{w * w}, {1.0, 2 * z * w, w * w}}), 0, 0.0};
+  TrueCase c{series({{p}, {1.0, p}}, {{w * w}, {1.0, 2 * z * w, w * w}}), 0, 0.0};
   const auto u = square_input(10000, 200, 1000, 1.0);
   std::vector<double> y0;
   const IoLog log = make_case_log(c, u, 4103, &y0);
@@ -105,7 +105,7 @@ TEST_CASE(
     "the start matters: an ARX start alone lands in a wrong local minimum on the third-order case",
     "[identification][accuracy]") {
   const double w = 2 * M_PI * 1.5, z = 0.3, p = 2.0;
-  TrueCase c{times({{p}, {1.0, p}}, {{w * w}, {1.0, 2 * z * w, w * w}}), 0, 0.0};
+  TrueCase c{series({{p}, {1.0, p}}, {{w * w}, {1.0, 2 * z * w, w * w}}), 0, 0.0};
   const auto u = square_input(10000, 200, 1000, 1.0);
   std::vector<double> y0;
   const IoLog log = make_case_log(c, u, 4103, &y0);

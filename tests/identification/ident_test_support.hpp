@@ -73,15 +73,4 @@ inline ResponseError response_error(const FitReport& r, const TrueCase& c, doubl
   return e;
 }
 
-// Second-order section helpers.
-inline TransferFunction times(const TransferFunction& a, const TransferFunction& b) {
-  auto conv = [](const std::vector<double>& x, const std::vector<double>& y) {
-    std::vector<double> z(x.size() + y.size() - 1, 0.0);
-    for (size_t i = 0; i < x.size(); ++i)
-      for (size_t j = 0; j < y.size(); ++j) z[i + j] += x[i] * y[j];
-    return z;
-  };
-  return {conv(a.num, b.num), conv(a.den, b.den)};
-}
-
 }  // namespace pdilc::ident::testing

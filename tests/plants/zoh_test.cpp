@@ -45,3 +45,15 @@ TEST_CASE("improper transfer functions and bad sample periods are refused", "[zo
   REQUIRE_THROWS_WITH(discretize_zoh(to_state_space({{1.0}, {1.0, 1.0}}), -1e-3),
                       Catch::Contains("expected a sample period > 0"));
 }
+
+TEST_CASE("series connection multiplies the frequency responses", "[zoh]") {
+  const TransferFunction a{{2.0, 1.0}, {1.0, 3.0, 2.0}}, b{{5.0}, {1.0, 0.5}};
+  const TransferFunction ab = series(a, b);
+  CHECK(ab.num == std::vector<double>{10.0, 5.0});
+  CHECK(ab.den == std::vector<double>{1.0, 3.5, 3.5, 1.0});  // (s^2 + 3s + 2)(s + 0.5)
+  for (double w : {0.0, 0.3, 2.0, 40.0}) {
+    const std::complex<double> s(0.0, w);
+    const auto want = a.eval(s) * b.eval(s);
+    CHECK(std::abs(ab.eval(s) - want) <= 1e-12 * std::abs(want));
+  }
+}

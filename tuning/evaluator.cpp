@@ -15,6 +15,8 @@ void TuneSettings::validate() const {
   require(controller != ControllerKind::fb,
           "tune: --controller fb has nothing to learn: expected tdilc or pdilc");
   require(iterations >= 1, "--iterations ", iterations, ": expected >= 1");
+  require(long_run_iterations >= -1, "--long-run ", long_run_iterations,
+          ": expected -1 (10 x --iterations), 0 (none) or a number of iterations");
   require(std::isfinite(weight_axes) && weight_axes >= 0.0, "--weight-axes ", weight_axes,
           ": expected >= 0");
   require(std::isfinite(weight_speed) && weight_speed >= 0.0, "--weight-speed ", weight_speed,
@@ -121,9 +123,11 @@ LearningSettings Evaluator::learning_settings(const TuneCandidate& c) const {
   return ls;
 }
 
-LearningRun Evaluator::run(const TuneCandidate& c, LearningSetup* setup_out) const {
+LearningRun Evaluator::run(const TuneCandidate& c, LearningSetup* setup_out, int iterations) const {
   const Stage st = stage_with(c);
-  const LearningSetup setup = resolve_learning(st, trajectory_, learning_settings(c));
+  LearningSettings ls = learning_settings(c);
+  if (iterations > 0) ls.iterations = iterations;
+  const LearningSetup setup = resolve_learning(st, trajectory_, ls);
   const TrialRunner runner(st, trajectory_, Integrator::exact);
   if (setup_out) *setup_out = setup;
   return run_learning(runner, setup);

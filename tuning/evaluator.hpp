@@ -48,8 +48,10 @@ class Evaluator {
   // plants: the nominal stage first, then (robust option) perturbed copies; all share gains.
   Evaluator(std::vector<Stage> plants, const Trajectory& trajectory, const TuneSettings& settings);
   Evaluation evaluate(const TuneCandidate& c) const;
-  // The full learning run of a candidate on the nominal plant (reports, configs).
-  LearningRun run(const TuneCandidate& c, LearningSetup* setup_out = nullptr) const;
+  // The full learning run of a candidate on the nominal plant (reports, configs); iterations > 0:
+  // that many instead of the settings' J.
+  LearningRun run(const TuneCandidate& c, LearningSetup* setup_out = nullptr,
+                  int iterations = 0) const;
   LearningSettings learning_settings(const TuneCandidate& c) const;
   Stage stage_with(const TuneCandidate& c, std::size_t plant = 0) const;
   const Trajectory& trajectory() const { return trajectory_; }

@@ -1,5 +1,6 @@
 #include "tuning/tune.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -67,6 +68,51 @@ std::string TuneOutcome::summary() const {
   return os.str();
 }
 
+namespace {
+
+// The largest contour RMS of a run after iteration `after` (0 when there is none).
+const IterationRecord* worst_after(const LearningRun& r, int after) {
+  const IterationRecord* w = nullptr;
+  for (const auto& h : r.history)
+    if (h.iteration > after && (!w || h.rms_contour > w->rms_contour)) w = &h;
+  return w;
+}
+
+}  // namespace
+
+std::string TuneOutcome::long_run_summary() const {
+  if (tuned_long.history.empty()) return "";
+  const int J = tuned_run.final_record().iteration;
+  std::ostringstream os;
+  const auto f3 = [](double v) { return format_number("%.3f", v); };
+  const auto& t = tuned_long.final_record();
+  os << "Beyond the budget (" << t.iteration << " iterations; the objective sees iteration " << J
+     << " only): tuned contour RMS " << f3(tuned_run.final_record().rms_contour)
+     << " µm at iteration " << J << ", " << f3(t.rms_contour) << " µm at iteration " << t.iteration
+     << " (RMS x " << f3(t.rms_x) << ", y " << f3(t.rms_y) << " µm)";
+  if (const IterationRecord* w = worst_after(tuned_long, J))
+    os << ", at most " << f3(w->rms_contour) << " µm after iteration " << J << " (iteration "
+       << w->iteration << ")";
+  if (tuned_long.status != RunStatus::completed) os << "; " << tuned_long.message;
+  const auto& b = baseline_long.final_record();
+  os << ". Paper gains: ";
+  if (baseline_long.status == RunStatus::completed)
+    os << f3(b.rms_contour) << " µm at iteration " << b.iteration << " ("
+       << format_number("%.3g", b.rms_contour / baseline_run.final_record().rms_contour)
+       << "x its value at iteration " << J << ")";
+  else
+    os << baseline_long.message.substr(0, baseline_long.message.find(';'));  // "diverged at ..."
+  os << ".";
+  const double rise = t.rms_contour / tuned_run.final_record().rms_contour;
+  if (rise > 1.2)
+    os << " The tuned contour error rises " << format_number("%.2f", rise) << "x after iteration "
+       << J << ": the search found a point where the learning transient is favourable at iteration "
+       << J
+       << " (sigma close to 1: it is still learning there). For a controller judged on its "
+          "converged error, tune with a larger --iterations.";
+  return os.str();
+}
+
 TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
                      const std::function<void(const SearchStatus&)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -118,6 +164,10 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
          ". Relax that constraint's margin or widen the bounds (--free)");
   const TuneCandidate& best = o.search.best.candidate;
   o.tuned_run = ev.run(best, &o.tuned_setup);
+  if (const int n_long = settings.long_run_length(); n_long > settings.iterations) {
+    o.baseline_long = ev.run(base, nullptr, n_long);
+    o.tuned_long = ev.run(best, nullptr, n_long);
+  }
   // Certification with the full (tight) analysis.
   const Stage tuned_stage = ev.stage_with(best);
   AxisLoop loops[2];
@@ -163,6 +213,7 @@ std::string format_tune_table(const TuneOutcome& o) {
      << format_number("%.3f", o.tuned_run.final_record().rms_contour /
                                   o.baseline_run.final_record().rms_contour)
      << "\n";
+  if (const std::string l = o.long_run_summary(); !l.empty()) os << "\n" << l << "\n";
   return os.str();
 }
 
@@ -204,6 +255,25 @@ nlohmann::json tune_to_json(const TuneOutcome& o) {
     j["baseline"]["u_peak"][ax] = o.baseline.constraints.u_peak[a];
   }
   tuned["monotonic_certified"] = o.certified_monotonic;
+  const auto long_json = [](const LearningRun& r, int after) {
+    nlohmann::json l;
+    const auto& f = r.final_record();
+    l = {{"iterations", f.iteration},
+         {"status", r.status == RunStatus::completed ? "completed" : "diverged"},
+         {"rms_x", f.rms_x},
+         {"rms_y", f.rms_y},
+         {"rms_contour", f.rms_contour}};
+    if (const IterationRecord* w = worst_after(r, after)) {
+      l["max_rms_contour_after_budget"] = w->rms_contour;
+      l["max_iteration"] = w->iteration;
+    }
+    return l;
+  };
+  if (!o.tuned_long.history.empty()) {
+    const int J = o.tuned_run.final_record().iteration;
+    tuned["long_run"] = long_json(o.tuned_long, J);
+    j["baseline"]["long_run"] = long_json(o.baseline_long, J);
+  }
   tuned["setup"] = o.tuned_setup.describe();
   j["tuned"] = tuned;
   j["ratio"] = o.tuned_run.final_record().rms_contour / o.baseline_run.final_record().rms_contour;
@@ -256,11 +326,29 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o,
   conv.xlabel = "iteration";
   conv.ylabel = "RMS contour error [µm]";
   conv.logy = true;
-  for (const auto* r : {&o.baseline_run, &o.tuned_run}) {
+  // With a long run: its whole history (its first J iterations are the budget's run) and a
+  // mark at J.
+  const bool long_run = !o.tuned_long.history.empty();
+  double lo = 0.0, hi = 0.0;
+  const std::array<const LearningRun*, 2> runs =
+      long_run ? std::array<const LearningRun*, 2>{&o.baseline_long, &o.tuned_long}
+               : std::array<const LearningRun*, 2>{&o.baseline_run, &o.tuned_run};
+  for (const LearningRun* r : runs) {
     PlotSeries s;
-    s.title = r == &o.baseline_run ? "paper gains" : "tuned";
-    for (const auto& h : r->history) s.x.push_back(h.iteration), s.y.push_back(h.rms_contour);
+    s.title = r == &o.baseline_run || r == &o.baseline_long ? "paper gains" : "tuned";
+    for (const auto& h : r->history) {
+      s.x.push_back(h.iteration), s.y.push_back(h.rms_contour);
+      if (h.rms_contour > 0.0) {
+        lo = lo > 0.0 ? std::min(lo, h.rms_contour) : h.rms_contour;
+        hi = std::max(hi, h.rms_contour);
+      }
+    }
     conv.series.push_back(s);
+  }
+  if (long_run && lo > 0.0) {
+    const double J = o.tuned_run.final_record().iteration;
+    conv.series.push_back(
+        {{J, J}, {lo, hi}, "budget J (the objective)", "lines dt 2 lc rgb '#777777'"});
   }
   plot_to_file(conv, dir + "/tune_contour_rms.png");
   PlotSpec xy;

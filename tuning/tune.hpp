@@ -27,6 +27,10 @@ struct TuneOutcome {
   SearchResult search;
   Evaluation baseline;  // the stage's gains, parallel, Q = none, m = 1
   LearningRun baseline_run, tuned_run;
+  // Beyond the budget (TuneSettings::long_run_iterations; empty histories when not run): the
+  // same two controllers over the longer run, and what it shows.
+  LearningRun baseline_long, tuned_long;
+  std::string long_run_summary() const;
   LearningSetup baseline_setup, tuned_setup;
   ConvergenceReport certificate;  // full analysis of the tuned point
   bool certified_monotonic = false;

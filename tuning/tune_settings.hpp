@@ -11,6 +11,13 @@ namespace pdilc {
 struct TuneSettings {
   ControllerKind controller = ControllerKind::pdilc;
   int iterations = 100;  // J: the objective is the contour RMS after J iterations
+  // After the search, the tuned and the paper's gains run this many iterations (-1: 10 J; 0: not
+  // at all) to show what happens beyond the budget J, which the objective does not see: with
+  // sigma close to 1 the learning is still moving at J, and the contour error can rise again.
+  int long_run_iterations = -1;
+  int long_run_length() const {
+    return long_run_iterations < 0 ? 10 * iterations : long_run_iterations;
+  }
   // Objective = RMS contour(J) + weight_axes (RMS x(J) + RMS y(J)) + weight_speed mean_j RMS
   // contour(j).
   double weight_axes = 0.0;

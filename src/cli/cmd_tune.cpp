@@ -43,13 +43,35 @@ void apply_scenario_file(Opts& o, const CLI::App& sub) {
   const TomlTable root(doc, "");
   root.allow_only({"tune"});
   const TomlTable t = root.table("tune");
-  t.allow_only({"stage",         "trajectory",    "axis_x",        "axis_y",
-                "controller",    "iterations",    "free",          "fix",
-                "architectures", "leads",         "q_order",       "weight_axes",
-                "weight_speed",  "ms_max",        "rho_margin",    "monotonic_margin",
-                "u_max",         "u_auto_factor", "u_margin",      "seed",
-                "global_points", "local_starts",  "max_evals",     "max_time_s",
-                "threads",       "robust",        "robust_plants", "out"});
+  t.allow_only({"stage",
+                "trajectory",
+                "axis_x",
+                "axis_y",
+                "controller",
+                "iterations",
+                "long_run",
+                "free",
+                "fix",
+                "architectures",
+                "leads",
+                "q_order",
+                "weight_axes",
+                "weight_speed",
+                "ms_max",
+                "rho_margin",
+                "monotonic_margin",
+                "u_max",
+                "u_auto_factor",
+                "u_margin",
+                "seed",
+                "global_points",
+                "local_starts",
+                "max_evals",
+                "max_time_s",
+                "threads",
+                "robust",
+                "robust_plants",
+                "out"});
   const auto unset = [&](const char* option) { return sub.count(option) == 0; };
   const auto text = [&](const char* key, const char* option, std::string& field) {
     if (t.has(key) && unset(option)) field = t.string_or(key, field);
@@ -87,6 +109,7 @@ void apply_scenario_file(Opts& o, const CLI::App& sub) {
   if (t.has("free") && unset("--free")) o.free = t.strings("free");
   if (t.has("fix") && unset("--fix")) o.fix = t.strings("fix");
   integer("iterations", "--iterations", o.s.iterations);
+  integer("long_run", "--long-run", o.s.long_run_iterations);
   integer("q_order", "--q-order", o.s.q_order);
   number("weight_axes", "--weight-axes", o.s.weight_axes);
   number("weight_speed", "--weight-speed", o.s.weight_speed);
@@ -126,6 +149,10 @@ void add_tune_command(CLI::App& app) {
   o->scenario.add_to(sub, false);
   sub->add_option("--controller", o->controller, "tdilc | pdilc")->capture_default_str();
   sub->add_option("--iterations", o->s.iterations, "J: learning iterations of the objective")
+      ->capture_default_str();
+  sub->add_option("--long-run", o->s.long_run_iterations,
+                  "after the search, run the tuned and the paper's gains this many iterations "
+                  "(-1: 10 x J; 0: no) to show what happens beyond J")
       ->capture_default_str();
   sub->add_option("--free", o->free,
                   "free parameter NAME=LO:HI[:log] (repeatable; names in docs/tuning.md)");

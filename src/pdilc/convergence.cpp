@@ -487,8 +487,18 @@ std::string explain(const AxisConvergence& r, const LiftedIteration& it, const F
   if (r.freq_valid) {
     os << "The frequency bound sup |Q (1 - L H)| = " << num(r.freq_sup, 8) << " peaks at "
        << num(r.freq_peak_hz, 4) << " Hz" << (pd ? " (at the nominal master speed)" : "");
-    os << (r.freq_sup < 1.0 ? " (< 1: monotonic for long trials)"
-                            : " (>= 1: not monotonic for long trials)");
+    if (std::abs(r.freq_sup - 1.0) <= 1e-9)
+      // Typically at 0 Hz in the parallel architecture: the PID's integral action cancels a
+      // constant learned signal, so H(1) = 0 and Q(1)(1 - L(1) H(1)) = 1 exactly.
+      os << " (= 1 to rounding: at that frequency a trial neither shrinks nor grows the error, so "
+            "this bound cannot show monotonic convergence"
+         << (r.freq_peak_hz < 1e-6 ? "; at 0 Hz the integral action of the feedback cancels a "
+                                     "constant learned signal"
+                                   : "")
+         << ")";
+    else
+      os << (r.freq_sup < 1.0 ? " (< 1: monotonic for long trials)"
+                              : " (> 1: not monotonic for long trials)");
     if (!r.freq_exact) os << "; it is the LTI equivalent at the nominal speed, approximate here";
     os << ". ";
   }

@@ -130,7 +130,8 @@ TEST_CASE("tune --scenario: the file's settings apply, the command line wins", "
   test::write_text(
       dir + "/s.toml",
       "[tune]\ncontroller = \"tdilc\"\niterations = 5\narchitectures = [\"serial\"]\n"
-      "max_evals = 12\nglobal_points = 8\nlocal_starts = 1\nu_max = \"none\"\nfree = "
+      "max_evals = 12\nglobal_points = 8\nlocal_starts = 1\nu_max = \"none\"\nlong_run = 30\n"
+      "free = "
       "[\"fb.x.kp=1:10:log\"]\n"
       // the known-feasible learning law of tests/tuning/tune_test.cpp, fixed
       "fix = [\"learn.x.kp=0.3\", \"learn.y.kp=0.3\", \"learn.x.kd=0\", \"learn.y.kd=0\", "
@@ -143,10 +144,18 @@ TEST_CASE("tune --scenario: the file's settings apply, the command line wins", "
   CHECK(j["tuned"]["gains"]["architecture"] == "serial");
   CHECK(j["tuned"]["gains"]["feedback"]["x"]["kp"].get<double>() >= 1.0);
   CHECK(j["tuned"]["gains"]["feedback"]["x"]["kp"].get<double>() <= 10.0);
-  const auto o =
-      test::run_cli("tune --scenario " + dir + "/s.toml --max-evals 6 --no-report --json");
+  CHECK(j["tuned"]["long_run"]["iterations"] == 30);
+  CHECK(j["baseline"]["long_run"]["iterations"] == 30);
+  const auto o = test::run_cli("tune --scenario " + dir +
+                               "/s.toml --max-evals 6 --long-run 0 --no-report --json");
   REQUIRE(o.status == 0);
   CHECK(nlohmann::json::parse(o.out)["evaluations"].get<long>() <= 6);
+  CHECK_FALSE(nlohmann::json::parse(o.out)["tuned"].contains("long_run"));
+  // The example scenario file of the docs is a valid one (run here with a tiny budget).
+  const auto ex = test::run_cli("tune --scenario " + std::string(PDILC_SOURCE_DIR) +
+                                "/examples/tune_scenario.toml --iterations 2 --max-evals 2 "
+                                "--long-run 0 --no-report --json");
+  CHECK(ex.status == 0);
   test::write_text(dir + "/bad.toml", "[tune]\niterations = 5\nmax_evalz = 3\n");
   bad("tune --scenario " + dir + "/bad.toml", "bad.toml:3: tune.max_evalz: unknown key");
 }

@@ -115,6 +115,45 @@ TEST_CASE("tune bad inputs: a budget below one evaluation, an all-infeasible sce
     req.settings.ms_max = 0.5;
     REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("--ms-max 0.5: expected > 1"));
   }
+  SECTION("long run") {
+    req.settings.long_run_iterations = -2;
+    REQUIRE_THROWS_WITH(run_tune(req), Catch::Contains("--long-run -2: expected -1"));
+  }
+}
+
+TEST_CASE("the long run continues the tuned and the paper's runs beyond the budget", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  TuneRequest req;
+  req.stage = st;
+  req.trajectory = short_triangle(st);
+  req.settings = fast_settings();  // J = 20: the long run has 10 J = 200 iterations
+  req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
+  const TuneOutcome o = run_tune(req);
+  REQUIRE(o.tuned_long.status == RunStatus::completed);
+  REQUIRE(o.tuned_long.final_record().iteration == 200);
+  // The same deterministic trials: its first J + 1 records are the budget's run.
+  const auto& h = o.tuned_run.history;
+  REQUIRE(h.size() == 21);
+  for (std::size_t j = 0; j < h.size(); ++j) {
+    CHECK(o.tuned_long.history[j].rms_contour == h[j].rms_contour);
+    CHECK(o.baseline_long.history[j].rms_x == o.baseline_run.history[j].rms_x);
+  }
+  const nlohmann::json js = tune_to_json(o);
+  CHECK(js["tuned"]["long_run"]["iterations"] == 200);
+  CHECK(js["tuned"]["long_run"]["rms_contour"].get<double>() ==
+        o.tuned_long.final_record().rms_contour);
+  double worst = 0.0;
+  for (const auto& r : o.tuned_long.history)
+    if (r.iteration > 20) worst = std::max(worst, r.rms_contour);
+  CHECK(js["tuned"]["long_run"]["max_rms_contour_after_budget"].get<double>() == worst);
+  CHECK_THAT(o.long_run_summary(), Catch::Contains("Beyond the budget (200 iterations"));
+  CHECK_THAT(format_tune_table(o), Catch::Contains("Beyond the budget"));
+
+  req.settings.long_run_iterations = 0;  // off: nothing run, nothing reported
+  const TuneOutcome off = run_tune(req);
+  CHECK(off.tuned_long.history.empty());
+  CHECK_FALSE(tune_to_json(off)["tuned"].contains("long_run"));
+  CHECK(off.long_run_summary().empty());
 }
 
 TEST_CASE("a stop request (Ctrl-C) ends the search with the best point so far", "[tune]") {

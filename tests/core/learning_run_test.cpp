@@ -235,3 +235,24 @@ TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learn
   // The lookup moved the slave: the check above compares something that is not all zeros.
   CHECK(rms_of(ls) > 0.1);
 }
+
+TEST_CASE("PDILC learns the same on CVODE (master, lookup, slave) as on the exact pair path",
+          "[learning][pdilc][cvode]") {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = short_triangle(st);
+  LearningSettings ls;
+  ls.controller = ControllerKind::pdilc;
+  ls.iterations = 4;
+  const LearningSetup s = resolve_learning(st, tr, ls);
+  const LearningRun exact = run_learning(TrialRunner(st, tr, Integrator::exact), s);
+  const LearningRun cvode = run_learning(TrialRunner(st, tr, Integrator::cvode), s);
+  REQUIRE(exact.history.size() == 5);
+  REQUIRE(cvode.history.size() == 5);
+  for (std::size_t j = 0; j < exact.history.size(); ++j) {
+    CHECK(cvode.history[j].rms_x == Approx(exact.history[j].rms_x).epsilon(1e-6));
+    CHECK(cvode.history[j].rms_y == Approx(exact.history[j].rms_y).epsilon(1e-6));
+    CHECK(cvode.history[j].rms_contour == Approx(exact.history[j].rms_contour).epsilon(1e-6));
+  }
+  // Learning happened: the contour error moved.
+  CHECK(exact.history.back().rms_contour < 0.99 * exact.history.front().rms_contour);
+}

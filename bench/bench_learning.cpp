@@ -54,6 +54,26 @@ void BM_PdilcIterationWithContour(benchmark::State& s) {
   learning_iterations(s, ControllerKind::pdilc, true);
 }
 
+// The exact contour RMS of one trial of the 6000-sample paper triangle: the feedback-only trial
+// (arg 0) and the last of 200 TDILC iterations (arg 1). The paths that the learning loop really
+// hands to the contour error (bench_contour uses synthetic ones).
+void BM_ContourOfTrial(benchmark::State& state) {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = triangle_6000(st);
+  const TrialRunner runner(st, tr, Integrator::exact);
+  LearningSettings ls;
+  ls.controller = ControllerKind::tdilc;
+  ls.iterations = 200;
+  const LearningRun run = run_learning(runner, resolve_learning(st, tr, ls));
+  const TrialTrace& t = state.range(0) == 0 ? run.first : run.last;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(runner.contour().exact_rms(t.x.y.data(), t.y.y.data()));
+  state.counters["per_sample_ns"] = benchmark::Counter(
+      static_cast<double>(tr.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.SetLabel(state.range(0) == 0 ? "feedback-only trial" : "after 200 TDILC iterations");
+}
+
 void BM_Reproduce(benchmark::State& state) {
   const Stage& st = builtin_paper_stage();
   ReproduceSettings rs;
@@ -70,5 +90,6 @@ BENCHMARK(BM_TdilcIteration)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TdilcIterationWithContour)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PdilcIteration)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PdilcIterationWithContour)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContourOfTrial)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Reproduce)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

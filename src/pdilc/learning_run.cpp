@@ -41,9 +41,11 @@ struct Workspace {
   std::vector<double> table[2];     // learned signal / table per axis, applied in the next trial
   std::vector<double> previous[2];  // the table applied in the last accepted trial
   std::vector<double> err_grid;     // errors on the learning grid
-  std::vector<double> applied[2];   // time signal applied (PDILC lookups)
-  std::vector<std::size_t> master_cells;  // PDILC: grid cell of the master reference x_d(k)
-  Crossings slave_crossings;              // PDILC: Ψ of the measured master, per trial
+  // PDILC: the master's table looked up at its reference, and the grid cell of the master
+  // reference x_d(k) (the same in every trial).
+  std::vector<double> master_applied;
+  std::vector<std::size_t> master_cells;
+  Crossings slave_crossings;  // PDILC: Ψ of the measured master, per trial
 };
 
 bool finite_record(const IterationRecord& r) {
@@ -93,11 +95,10 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
     for (int a = 0; a < 2; ++a) {
       ws.table[a].assign(M, 0.0);
       ws.previous[a].assign(M, 0.0);
-      ws.applied[a].resize(n);
     }
     ws.err_grid.resize(M);
     if (pdilc) {
-      // The master's table is looked up at its reference: the same cells in every trial.
+      ws.master_applied.resize(n);
       ws.master_cells.resize(n);
       for (std::size_t k = 0; k < n; ++k)
         ws.master_cells[k] = s.grid.cell(s.master_ref_positions[k]);
@@ -133,10 +134,10 @@ LearningRun run_learning(const TrialRunner& runner, const LearningSetup& s, cons
         // at the master position measured at each sample (causal), inside the trial.
         if (have_signal) {
           const double* table = ws.table[master].data();
-          double* out = ws.applied[master].data();
+          double* out = ws.master_applied.data();
           for (std::size_t k = 0; k < n; ++k) out[k] = table[ws.master_cells[k]];
         }
-        runner.run_position(master, have_signal ? ws.applied[master].data() : nullptr, s.grid,
+        runner.run_position(master, have_signal ? ws.master_applied.data() : nullptr, s.grid,
                             have_signal ? ws.table[slave].data() : nullptr, s.architecture, trace,
                             mode, j);
       }

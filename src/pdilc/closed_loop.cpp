@@ -43,6 +43,9 @@ void run_fixed(const AxisLoop& l, const double* r, const double* uff, std::size_
   run_loop(plant, l.coeffs, l.delay_samples, r, uff, n, y, u, sensor);
 }
 
+// What the controller of a run measures: its sensor's output, else the true output.
+const double* measured_output(const AxisRun& r) { return r.sensor.ym ? r.sensor.ym : r.y; }
+
 // The sample-k coupling of PDILC (PositionCoupling), inlined into the pair loop.
 struct Coupler {
   const PositionCoupling& c;
@@ -64,7 +67,7 @@ void run_pair_fixed(const AxisLoop& la, const AxisLoop& lb, const AxisRun& a, co
   LoopState<FixedZoh<NB>> sb{
       pb, lb.coeffs, static_cast<std::size_t>(lb.delay_samples), b.r, b.uff, b.y, b.u, b.sensor};
   if (coupling)
-    run_loop_coupled(sa, sb, n, Coupler{*coupling, a.sensor.ym ? a.sensor.ym : a.y});
+    run_loop_coupled(sa, sb, n, Coupler{*coupling, measured_output(a)});
   else
     run_loop_pair(sa, sb, n);
 }
@@ -111,8 +114,7 @@ void simulate_exact_pair(const AxisLoop& la, const AxisRun& a, const AxisLoop& l
   // Higher orders: one axis after the other (the coupling needs only a's finished output).
   simulate_exact(la, a.r, a.uff, n, a.y, a.u, a.sensor);
   if (coupling) {
-    const double* master = a.sensor.ym ? a.sensor.ym : a.y;
-    const Coupler couple{*coupling, master};
+    const Coupler couple{*coupling, measured_output(a)};
     for (std::size_t k = 0; k < n; ++k) couple(k);
   }
   simulate_exact(lb, b.r, b.uff, n, b.y, b.u, b.sensor);

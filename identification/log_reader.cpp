@@ -8,45 +8,13 @@
 
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/number_text.hpp"
 #include "pdilc/base/text_format.hpp"
 #include "pdilc/identification/io_log.hpp"
+#include "pdilc/io/delimited_text.hpp"
 
 namespace pdilc::ident {
 namespace {
-
-std::string trim(const std::string& s) {
-  size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  std::string t = s.substr(a, b - a);
-  if (t.size() >= 2 && t.front() == '"' && t.back() == '"') t = t.substr(1, t.size() - 2);
-  return t;
-}
-
-std::vector<std::string> split(const std::string& line, char delimiter) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream is(line);
-  while (std::getline(is, cell, delimiter)) out.push_back(trim(cell));
-  if (!line.empty() && line.back() == delimiter) out.push_back("");
-  return out;
-}
-
-std::string delimiter_name(char d) { return d == '\t' ? "tab" : std::string("'") + d + "'"; }
-
-// The delimiter the header uses most: tab, ';' or ',' (in that order on a tie).
-char detect_delimiter(const std::string& header) {
-  char best = ',';
-  long most = 0;
-  for (char d : {'\t', ';', ','}) {
-    const long c = std::count(header.begin(), header.end(), d);
-    if (c > most) {
-      most = c;
-      best = d;
-    }
-  }
-  return best;
-}
 
 bool all_digits(const std::string& s) {
   return !s.empty() &&
@@ -61,7 +29,7 @@ std::string lower(std::string s) {
 }  // namespace
 
 LogColumns parse_log_columns(const std::string& text) {
-  const auto parts = split(text, ',');
+  const auto parts = split_cells(text, ',');
   require(parts.size() == 3 && std::none_of(parts.begin(), parts.end(),
                                             [](const std::string& p) { return p.empty(); }),
           "--columns \"", text,
@@ -71,8 +39,7 @@ LogColumns parse_log_columns(const std::string& text) {
 
 IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
                   const LogColumns& columns) {
-  std::string text = read_file(path);
-  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);  // UTF-8 byte-order mark
+  const std::string text = without_byte_order_mark(read_file(path));
   std::istringstream is(text);
   std::string line;
   int lineno = 0, header_line = 0;
@@ -85,11 +52,11 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
   std::vector<double>* dest[3] = {&log.t, &log.u, &log.y};
   while (std::getline(is, line)) {
     ++lineno;
-    const std::string t = trim(line);
+    const std::string t = trim_blanks(line);
     if (t.empty() || t[0] == '#') continue;
     if (header.empty()) {
       delim = detect_delimiter(t);
-      header = split(t, delim);
+      header = split_cells(t, delim, /*unquote=*/true);
       header_line = lineno;
       std::string found;
       for (size_t j = 0; j < header.size(); ++j) found += (j ? ", \"" : "\"") + header[j] + "\"";
@@ -119,7 +86,7 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
       }
       continue;
     }
-    const auto cells = split(t, delim);
+    const auto cells = split_cells(t, delim, /*unquote=*/true);
     if (cells.size() != header.size())
       fail(path, ":", lineno, ": ", cells.size(), " fields: expected ", header.size(),
            " like the header on line ", header_line, " (delimiter ", delimiter_name(delim), ")");
@@ -131,11 +98,10 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
         std::replace(cell.begin(), cell.end(), ',', '.');
       const std::string col =
           header[pick[r]] == roles[r] ? roles[r] : roles[r] + " (\"" + header[pick[r]] + "\")";
-      const char* begin = cell.c_str();
-      char* end = nullptr;
-      const double v = std::strtod(begin, &end);
-      if (cell.empty() || end == begin || *end != '\0')
+      const auto number = number_from_text(cell);
+      if (!number)
         fail(path, ":", lineno, ": column ", col, ": \"", cells[pick[r]], "\" is not a number");
+      const double v = *number;
       if (!std::isfinite(v))
         fail(path, ":", lineno, ": column ", col, ": ", cells[pick[r]],
              ": expected a finite number");

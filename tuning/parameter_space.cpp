@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/number_text.hpp"
 
 namespace pdilc {
 namespace {
@@ -14,11 +15,9 @@ const char* kNames[] = {"fb.x.kp",    "fb.x.ki",    "fb.x.kd",    "fb.y.kp",    
                         "learn.y.ki", "learn.y.kd", "q.forget",   "q.cutoff_hz", "dx"};
 
 double parse_number(const std::string& text, const std::string& option) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(v))
-    fail(option, ": \"", text, "\" is not a number");
-  return v;
+  const auto v = finite_number_from_text(text);
+  if (!v) fail(option, ": \"", text, "\" is not a number");
+  return *v;
 }
 
 PidGains& gains_of(TuneCandidate& c, const std::string& name) {

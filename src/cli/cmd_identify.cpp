@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/number_text.hpp"
 #include "pdilc/identification/axis_file.hpp"
 #include "pdilc/identification/fit_plot.hpp"
 #include "pdilc/identification/identify.hpp"
@@ -54,10 +55,9 @@ ident::IdentifyOptions options_from(const IdentifyArgs& a) {
   } else if (a.delay == "auto") {
     o.delay_mode = ident::DelayMode::kAuto;
   } else {
-    char* end = nullptr;
-    const double v = std::strtod(a.delay.c_str(), &end);
-    if (a.delay.empty() || *end != '\0' || !std::isfinite(v) || v < 0.0)
-      fail("--delay \"", a.delay, "\": expected none, auto or a delay in seconds >= 0");
+    const auto delay = finite_number_from_text(a.delay);
+    const double v = delay ? *delay : -1.0;
+    if (v < 0.0) fail("--delay \"", a.delay, "\": expected none, auto or a delay in seconds >= 0");
     o.delay_mode = v == 0.0 ? ident::DelayMode::kNone : ident::DelayMode::kFixed;
     o.delay_s = v;
   }

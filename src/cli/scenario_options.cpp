@@ -4,7 +4,9 @@
 #include <sstream>
 
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/number_text.hpp"
 #include "pdilc/identification/axis_file.hpp"
+#include "pdilc/io/delimited_text.hpp"
 #include "pdilc/io/toml_fields.hpp"
 #include "pdilc/plants/stage_file.hpp"
 
@@ -66,11 +68,9 @@ PidGains parse_gains(const std::string& text, const std::string& option) {
   std::string part;
   std::vector<double> v;
   while (std::getline(is, part, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(part.c_str(), &end);
-    if (part.empty() || *end != '\0' || !std::isfinite(x))
-      fail(option, " ", text, ": \"", part, "\" is not a number (expected KP,KI,KD)");
-    v.push_back(x);
+    const auto x = finite_number_from_text(trim_blanks(part));
+    if (!x) fail(option, " ", text, ": \"", part, "\" is not a number (expected KP,KI,KD)");
+    v.push_back(*x);
   }
   require(v.size() == 3, option, " ", text, ": expected three numbers KP,KI,KD");
   return {v[0], v[1], v[2]};

@@ -93,6 +93,24 @@ TEST_CASE("tab separators and decimal commas", "[identification][log-reader]") {
   CHECK(log.warnings.empty());
 }
 
+TEST_CASE("a spreadsheet export: every header name and value in double quotes",
+          "[identification][log-reader]") {
+  // Quotes around the first and last cells too (lines that start and end with '"').
+  const std::string path = tmp("quoted.csv");
+  std::ostringstream os;
+  os << "\"t\",\"u\",\"y\"\n";
+  for (int k = 0; k < 60; ++k)
+    os << "\"" << k * 0.001 << "\",\"" << (k >= 10) << "\",\"" << 0.25 * k << "\"\n";
+  write_file_atomic(path, os.str());
+  const IoLog log = read_io_log(path);
+  REQUIRE(log.size() == 60);
+  for (int k = 0; k < 60; ++k) {
+    REQUIRE(log.t[k] == Approx(k * 0.001).margin(1e-15));
+    REQUIRE(log.u[k] == (k >= 10 ? 1.0 : 0.0));
+    REQUIRE(log.y[k] == 0.25 * k);
+  }
+}
+
 TEST_CASE("log reader refusals name the file, the line, the columns and the delimiter",
           "[identification][log-reader]") {
   const Written w = jittered_file("wide.csv", ';', 0.0, true);

@@ -6,63 +6,40 @@
 
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/number_text.hpp"
+#include "pdilc/io/delimited_text.hpp"
 
 namespace pdilc {
-namespace {
-
-std::string trim(const std::string& s) {
-  size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return s.substr(a, b - a);
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream is(line);
-  while (std::getline(is, cell, ',')) out.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
-  return s;
-}
-
-}  // namespace
 
 CsvColumns parse_numeric_csv(const std::string& text, const std::string& name,
                              const std::vector<std::string>& header) {
   CsvColumns csv;
   csv.names = header;
   csv.columns.assign(header.size(), {});
-  std::istringstream is(text);
+  std::istringstream is(without_byte_order_mark(text));
   std::string line;
   int lineno = 0;
   bool have_header = false;
   while (std::getline(is, line)) {
     ++lineno;
-    const std::string t = trim(line);
+    const std::string t = trim_blanks(line);
     if (t.empty() || t[0] == '#') continue;
-    const auto cells = split(t);
+    const auto cells = split_cells(t, ',');
     if (!have_header) {
       if (cells != header)
-        fail(name, ":", lineno, ": header is \"", t, "\": expected exactly \"", join(header), "\"");
+        fail(name, ":", lineno, ": header is \"", t, "\": expected exactly \"", join_cells(header),
+             "\"");
       have_header = true;
       continue;
     }
     if (cells.size() != header.size())
       fail(name, ":", lineno, ": ", cells.size(), " fields: expected ", header.size(), " (",
-           join(header), ")");
+           join_cells(header), ")");
     for (size_t j = 0; j < cells.size(); ++j) {
-      const char* begin = cells[j].c_str();
-      char* end = nullptr;
-      const double v = std::strtod(begin, &end);
-      if (cells[j].empty() || end == begin || *end != '\0')
+      const auto number = number_from_text(cells[j]);
+      if (!number)
         fail(name, ":", lineno, ": column ", header[j], ": \"", cells[j], "\" is not a number");
+      const double v = *number;
       if (!std::isfinite(v))
         fail(name, ":", lineno, ": column ", header[j], ": ", cells[j],
              ": expected a finite number");
@@ -70,7 +47,7 @@ CsvColumns parse_numeric_csv(const std::string& text, const std::string& name,
     }
     csv.lines.push_back(lineno);
   }
-  if (!have_header) fail(name, ": empty file: expected a header \"", join(header), "\"");
+  if (!have_header) fail(name, ": empty file: expected a header \"", join_cells(header), "\"");
   return csv;
 }
 
@@ -102,7 +79,7 @@ void write_csv(const std::string& path, const std::vector<std::string>& header,
     std::string l;
     while (std::getline(cs, l)) os << "# " << l << "\n";
   }
-  os << join(header) << "\n";
+  os << join_cells(header) << "\n";
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = 0; j < columns.size(); ++j) {
       const double v = (*columns[j])[i];

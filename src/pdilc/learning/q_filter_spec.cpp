@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/number_text.hpp"
 #include "pdilc/learning/q_filter.hpp"
 
 namespace pdilc {
@@ -14,10 +15,9 @@ const char* kSyntax =
     "expected none, forget:F or lowpass:ORDER:HZ (e.g. forget:0.99, lowpass:2:50)";
 
 bool parse_double(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(out);
+  const auto v = finite_number_from_text(s);
+  if (v) out = *v;
+  return v.has_value();
 }
 
 bool parse_int(const std::string& s, int& out) {

@@ -1,7 +1,8 @@
 # pdilc_layer(NAME DIR [PUBLIC deps...] [PRIVATE deps...])
 #
 # One layer of pdilc: the static library pdilc_NAME (alias pdilc::NAME) built from DIR/*.cpp,
-# whose headers DIR/*.hpp are included as <pdilc/NAME/file.hpp>. The layer's include directory
+# whose headers DIR/*.hpp are included as <pdilc/NAME/file.hpp> (DIR/detail/*.hpp are private to
+# the layer's sources: visible in the build tree, never installed). The layer's include directory
 # in the build tree holds a single symbolic link, build/include/NAME/pdilc/NAME -> DIR, so a
 # target sees exactly the layers it links (PUBLIC dependencies pass their headers on, PRIVATE
 # ones do not). `cmake --install` puts the headers in include/pdilc/NAME/ and the library in the

@@ -77,6 +77,16 @@ TEST_CASE(
   }
   // Headers only: no sources, no build-tree paths in the exported targets.
   CHECK(!fs::exists(p + "/include/pdilc/sim/closed_loop.cpp"));
+  // No installed header needs a library a layer links privately (a consumer of the simulation
+  // does not get SUNDIALS', Ceres' or NLopt's headers): detail/ headers stay in the tree.
+  CHECK(!fs::exists(p + "/include/pdilc/sim/detail"));
+  for (const auto& e : fs::recursive_directory_iterator(p + "/include/pdilc")) {
+    if (!e.is_regular_file()) continue;
+    const std::string text = slurp(e.path().string());
+    INFO(e.path().string());
+    for (const char* private_header : {"<cvode/", "<sundials/", "<nvector/", "<ceres/", "<nlopt"})
+      CHECK(text.find(std::string("#include ") + private_header) == std::string::npos);
+  }
   const std::string targets = slurp(p + "/lib/cmake/pdilc/pdilcTargets.cmake");
   CHECK(targets.find(PDILC_SOURCE_DIR) == std::string::npos);
   CHECK(targets.find("pdilc::sim") != std::string::npos);

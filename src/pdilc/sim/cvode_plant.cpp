@@ -1,21 +1,15 @@
 #include "pdilc/sim/cvode_plant.hpp"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <memory>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/plants/transfer_function.hpp"
+#include "pdilc/sim/detail/sundials_handles.hpp"
 #include "pdilc/sim/loop.hpp"
 
 namespace pdilc {
@@ -34,44 +28,7 @@ void CvodeOptions::validate() const {
 
 namespace {
 
-// ---- SUNDIALS handles: each one owned once and freed once -----------------------------------
-struct ContextFree {
-  void operator()(SUNContext c) const { SUNContext_Free(&c); }
-};
-struct VectorFree {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-struct MatrixFree {
-  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
-};
-struct SolverFree {
-  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
-};
-struct CvodeMemFree {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree>;
-using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverFree>;
-using CvodeMemPtr = std::unique_ptr<void, CvodeMemFree>;
-
-std::string flag_name(int flag) {
-  char* s = CVodeGetReturnFlagName(flag);  // malloc'ed by CVODE
-  std::string name = s ? s : "unknown flag";
-  std::free(s);
-  return name;
-}
-
-void check(int flag, const char* call) {
-  if (flag < 0) fail("CVODE: ", call, " failed with ", flag_name(flag), " (", flag, ")");
-}
-
-template <class T>
-T* check_ptr(T* p, const char* call) {
-  if (!p) fail("CVODE: ", call, " failed (out of memory?)");
-  return p;
-}
+using namespace sundials;  // NOLINT: the handles and checks of this file
 
 constexpr int kContinueMaxErrTestFails = 50;
 

@@ -5,16 +5,11 @@
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/number_text.hpp"
+#include "pdilc/base/text_format.hpp"
 #include "pdilc/export/export_header_text.hpp"
 
 namespace pdilc {
 namespace {
-
-std::string upper(const std::string& s) {
-  std::string u = s;
-  for (char& ch : u) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-  return u;
-}
 
 std::string lit(double v, const std::string& what) { return exact_c_double(v, what); }
 
@@ -32,7 +27,7 @@ void write_array(std::ostringstream& os, const std::string& symbol, const std::s
 }  // namespace
 
 std::string c_feedforward_block(const ExportedController& c, const std::string& name) {
-  const std::string N = upper(name);
+  const std::string N = upper_case(name);
   const std::string u = c.position_unit();
   std::ostringstream os;
   os << "/* Learned feedforward tables [" << c.feedforward_unit() << "]. */\n";
@@ -87,7 +82,7 @@ std::string c_feedforward_block(const ExportedController& c, const std::string& 
 }
 
 std::string c_header(const ExportedController& c, const std::string& name) {
-  const std::string N = upper(name);
+  const std::string N = upper_case(name);
   const std::string u = c.position_unit();
   const bool pd = c.position_indexed();
   std::vector<std::string> head = export_preamble(c, "C99 header");
@@ -147,7 +142,7 @@ std::string c_header(const ExportedController& c, const std::string& name) {
      << "/* PDILC master axis: 0 = x, 1 = y. */\n"
      << "#define " << N << "_MASTER_AXIS " << c.master << "\n";
   for (const ExportedAxis& a : c.axis) {
-    const std::string A = N + "_" + upper(a.name);
+    const std::string A = N + "_" + upper_case(a.name);
     const std::string k = "axis " + a.name;
     os << "\n/* Axis " << a.name << " (joint " << a.joint << "): feedback PID, KP ["
        << c.feedback_gain_unit('p') << "], KI [" << c.feedback_gain_unit('i') << "], KD ["

@@ -5,6 +5,7 @@
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/number_text.hpp"
+#include "pdilc/base/text_format.hpp"
 #include "pdilc/export/export_c_header.hpp"
 #include "pdilc/export/export_header_text.hpp"
 #include "pdilc/export/linuxcnc_names.hpp"
@@ -12,12 +13,6 @@
 
 namespace pdilc {
 namespace {
-
-std::string upper(const std::string& s) {
-  std::string u = s;
-  for (char& ch : u) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-  return u;
-}
 
 // Text for a halcompile "..." documentation string: printable ASCII without quotes or
 // backslashes (which halcompile would interpret).
@@ -38,7 +33,7 @@ std::string preamble(const ExportedController& c, const std::string& what) {
 }  // namespace
 
 std::string linuxcnc_ff_comp(const ExportedController& c, const std::string& name) {
-  const std::string N = upper(name);
+  const std::string N = upper_case(name);
   const std::string u = c.position_unit();
   const std::string L = c.feedforward_unit();
   const bool pd = c.position_indexed();
@@ -161,7 +156,7 @@ std::string linuxcnc_plant_comp(const ExportedController& c, const Stage& stage)
      << "author \"pdilc export\";\n"
      << ";;\n";
   for (int a = 0; a < 2; ++a) {
-    const std::string X = upper(Stage::axis_name(a));
+    const std::string X = upper_case(Stage::axis_name(a));
     const DiscreteStateSpace& p = plant[a];
     const int n = p.order();
     const std::string k = std::string("plant ") + Stage::axis_name(a);
@@ -185,7 +180,7 @@ std::string linuxcnc_plant_comp(const ExportedController& c, const Stage& stage)
   }
   os << "\nFUNCTION(read) {\n  int i;\n  double y;\n  (void)i;\n";
   for (int a = 0; a < 2; ++a) {
-    const std::string x = Stage::axis_name(a), X = upper(x);
+    const std::string x = Stage::axis_name(a), X = upper_case(x);
     os << "  y = 0.0;\n";
     if (plant[a].order() > 0)
       os << "  for (i = 0; i < " << plant[a].order() << "; ++i) y += " << X << "_C[i] * state_" << x
@@ -194,7 +189,7 @@ std::string linuxcnc_plant_comp(const ExportedController& c, const Stage& stage)
   }
   os << "}\n\nFUNCTION(write) {\n  int i, j;\n  double up, acc;\n  (void)i, (void)j, (void)acc;\n";
   for (int a = 0; a < 2; ++a) {
-    const std::string x = Stage::axis_name(a), X = upper(x);
+    const std::string x = Stage::axis_name(a), X = upper_case(x);
     const int n = plant[a].order(), d = stage.axis(a).delay_samples;
     os << "  {\n";
     if (d > 0)

@@ -6,20 +6,12 @@
 #include <utility>
 
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/text_format.hpp"
 #include "pdilc/io/toml_fields.hpp"
 #include "pdilc/io/toml_writer.hpp"
 #include "pdilc/plants/stage_file.hpp"
 
 namespace pdilc::ident {
-namespace {
-
-std::string num(double v, int precision = 6) {
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
-
-}  // namespace
 
 std::string identified_axis_toml(const FitReport& r, const AxisModel* gains) {
   require(r.usable(), r.source, ": the fit is ", status_name(r.status), " (", r.message,
@@ -31,8 +23,8 @@ std::string identified_axis_toml(const FitReport& r, const AxisModel* gains) {
   head << "pdilc stage axis identified by `pdilc identify` from " << r.source << "\n";
   head << "G(s) = (" << polynomial_text(r.model.num) << ") / (" << polynomial_text(r.model.den)
        << ")";
-  if (r.delay_s != 0.0) head << " e^(-" << num(r.delay_s) << " s)";
-  head << "\nfit " << num(r.fit_percent, 6) << " % over " << r.samples
+  if (r.delay_s != 0.0) head << " e^(-" << significant(r.delay_s) << " s)";
+  head << "\nfit " << significant(r.fit_percent, 6) << " % over " << r.samples
        << " samples at Ts = " << r.ts_s << " s\n"
        << "Use it as an axis of a stage (pdilc simulate); the numbers under [identified] are "
           "informational.";
@@ -40,7 +32,7 @@ std::string identified_axis_toml(const FitReport& r, const AxisModel* gains) {
   w.comment(head.str());
   w.numbers("num", r.model.num).numbers("den", r.model.den);
   w.integer("delay_samples", r.delay_samples_rounded())
-      .note("whole samples at Ts = " + num(r.ts_s) + " s");
+      .note("whole samples at Ts = " + significant(r.ts_s) + " s");
   w.number("offset", r.offset).note("resting output in the log [µm] (informational)");
   if (gains) {
     for (const auto& [table, g] :

@@ -5,19 +5,10 @@
 #include <limits>
 #include <sstream>
 
+#include "pdilc/base/text_format.hpp"
 #include "pdilc/identification/order_selection.hpp"
 
 namespace pdilc::ident {
-namespace {
-
-std::string fmt(double v, int p = 6) {
-  std::ostringstream os;
-  os.precision(p);
-  os << v;
-  return os.str();
-}
-
-}  // namespace
 
 double fit_percent(const std::vector<double>& y, const std::vector<double>& yhat) {
   double mean = 0.0;
@@ -48,8 +39,8 @@ std::string stability_problem(const std::vector<std::complex<double>>& poles, do
     const auto& p = undamped.front();
     s += std::string(s.empty() ? "" : "; ") + "the fit drove the damping of the poles " +
          format_complex_list(undamped, 5) + " rad/s to zero (damping ratio " +
-         fmt(-p.real() / std::abs(p), 3) + ", decay time " + fmt(-1.0 / p.real(), 4) +
-         " s against a " + fmt(T, 4) +
+         significant(-p.real() / std::abs(p), 3) + ", decay time " +
+         significant(-1.0 / p.real(), 4) + " s against a " + significant(T, 4) +
          " s log): undamped as far as the log can tell (a resonance lighter than the log resolves, "
          "or an oscillating plant)";
   }
@@ -155,8 +146,10 @@ FitReport assess_fit(const IoLog& log, const AssessmentContext& ctx, const Order
       if (2.0 * r.num_stddev[static_cast<size_t>(i)] >
           std::abs(r.model.num[static_cast<size_t>(i)])) {
         r.warnings.push_back(
-            "num[" + std::to_string(i) + "] = " + fmt(r.model.num[static_cast<size_t>(i)], 4) +
-            " is within 2 standard deviations (" + fmt(r.num_stddev[static_cast<size_t>(i)], 3) +
+            "num[" + std::to_string(i) +
+            "] = " + significant(r.model.num[static_cast<size_t>(i)], 4) +
+            " is within 2 standard deviations (" +
+            significant(r.num_stddev[static_cast<size_t>(i)], 3) +
             ") of zero: the data do not determine it (consider a lower numerator order)");
       }
   }

@@ -6,19 +6,14 @@
 
 #include "pdilc/base/constants.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/text_format.hpp"
 
 namespace pdilc::ident {
 namespace {
 
-std::string num(double v, int precision = 6) {
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
-
 std::string list(const std::vector<double>& v, int precision = 6) {
   std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i], precision);
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + significant(v[i], precision);
   return s + "]";
 }
 
@@ -90,7 +85,7 @@ std::string FitReport::summary() const {
   std::ostringstream os;
   os << std::setprecision(6);
   os << "identified " << source << " (" << samples << " samples, Ts = " << ts_s << " s, "
-     << num(ts_s * static_cast<double>(samples), 4) << " s)\n";
+     << significant(ts_s * static_cast<double>(samples), 4) << " s)\n";
   if (!comparison.empty()) {
     os << "orders compared by " << criterion_name(criterion) << " (lower is better):\n";
     os << "     m  n  params        fit %        " << criterion_name(criterion) << "   status\n";
@@ -105,20 +100,21 @@ std::string FitReport::summary() const {
   }
   os << "model (m = " << orders.num_order << ", n = " << orders.den_order << "):\n";
   os << "  G(s) = (" << polynomial_text(model.num) << ") / (" << polynomial_text(model.den) << ")";
-  if (delay_s != 0.0) os << " e^(-" << num(delay_s, 6) << " s)";
+  if (delay_s != 0.0) os << " e^(-" << significant(delay_s, 6) << " s)";
   os << "\n";
   os << "  num    = " << list(model.num, 7);
   if (!num_stddev.empty()) os << "   stddev " << list(num_stddev, 3);
   os << "\n  den    = " << list(model.den, 7);
   if (!den_stddev.empty()) os << "   stddev " << list(den_stddev, 3);
-  os << "\n  delay  = " << num(delay_s, 6) << " s (" << num(delay_s / ts_s, 5) << " samples, "
+  os << "\n  delay  = " << significant(delay_s, 6) << " s (" << significant(delay_s / ts_s, 5)
+     << " samples, "
      << (delay_mode == DelayMode::kAuto    ? "estimated"
          : delay_mode == DelayMode::kFixed ? "given"
                                            : "none")
      << ")";
-  if (delay_stddev_s) os << "   stddev " << num(*delay_stddev_s, 3) << " s";
-  os << "\n  offset = " << num(offset, 7);
-  if (offset_stddev) os << "   stddev " << num(*offset_stddev, 3);
+  if (delay_stddev_s) os << "   stddev " << significant(*delay_stddev_s, 3) << " s";
+  os << "\n  offset = " << significant(offset, 7);
+  if (offset_stddev) os << "   stddev " << significant(*offset_stddev, 3);
   os << "\n  timing = "
      << (feedthrough ? "feedthrough: y(k) sampled after u(k) is applied"
                      : "y(k) sampled just before u(k) is applied");
@@ -128,10 +124,10 @@ std::string FitReport::summary() const {
     if (!initial_output_stddev.empty()) os << "   stddev " << list(initial_output_stddev, 3);
   }
   os << "\n  fit    = " << std::fixed << std::setprecision(3) << fit_percent << " %"
-     << std::defaultfloat << std::setprecision(6) << "   residual std " << num(residual_std, 4)
-     << "   AIC " << std::fixed << std::setprecision(1) << aic << "   BIC " << bic
-     << std::defaultfloat << std::setprecision(6) << "\n";
-  os << "  DC gain " << num(dc_gain, 6) << "   poles " << format_complex_list(poles, 5)
+     << std::defaultfloat << std::setprecision(6) << "   residual std "
+     << significant(residual_std, 4) << "   AIC " << std::fixed << std::setprecision(1) << aic
+     << "   BIC " << bic << std::defaultfloat << std::setprecision(6) << "\n";
+  os << "  DC gain " << significant(dc_gain, 6) << "   poles " << format_complex_list(poles, 5)
      << "   zeros " << (zeros.empty() ? std::string("none") : format_complex_list(zeros, 5))
      << "   " << (stable ? "stable" : "NOT stable") << "\n";
   if (!covariance_message.empty()) os << "  stddev: " << covariance_message << "\n";

@@ -10,19 +10,13 @@
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/parallel_for.hpp"
+#include "pdilc/base/text_format.hpp"
 #include "pdilc/identification/delay_search.hpp"
 #include "pdilc/identification/fit_assessment.hpp"
 #include "pdilc/identification/order_fit.hpp"
 
 namespace pdilc::ident {
 namespace {
-
-std::string fmt(double v, int p = 6) {
-  std::ostringstream os;
-  os.precision(p);
-  os << v;
-  return os.str();
-}
 
 int parameter_count(const ModelOrders& o, const OrderFitSettings& s) {
   return o.num_order + 1 + o.den_order + 1 + (s.delay_mode == DelayMode::kAuto ? 1 : 0) +
@@ -92,7 +86,7 @@ InitialStateChoice judge_initial_state(const IoLog& log, InitialStateMode mode) 
   const LogFacts f = log_facts(log);
   const std::size_t k0 = f.first_input_change;
   if (k0 == 0)
-    return {true, "estimated: the input is already " + fmt(log.u[0]) +
+    return {true, "estimated: the input is already " + significant(log.u[0]) +
                       " at the first sample, so the log does not show the plant at rest"};
   if (k0 < 5)
     return {true, "estimated: only " + std::to_string(k0) +
@@ -106,11 +100,12 @@ InitialStateChoice judge_initial_state(const IoLog& log, InitialStateMode mode) 
   for (std::size_t k = 0; k < k0; ++k) dev = std::max(dev, std::abs(log.y[k] - med));
   const double tol = 5.0 * f.noise_std + 1e-12 * std::max(1.0, std::abs(med));
   if (dev > tol)
-    return {true, "estimated: the output moves by up to " + fmt(dev, 4) + " in the " +
+    return {true, "estimated: the output moves by up to " + significant(dev, 4) + " in the " +
                       std::to_string(k0) + " samples before the first input change (noise std " +
-                      fmt(f.noise_std, 3) + "), so the log does not start at rest"};
-  return {false, "zero: the output rests within " + fmt(dev, 3) + " (5 noise std: " + fmt(tol, 3) +
-                     ") over the " + std::to_string(k0) + " samples before the first input change"};
+                      significant(f.noise_std, 3) + "), so the log does not start at rest"};
+  return {false, "zero: the output rests within " + significant(dev, 3) +
+                     " (5 noise std: " + significant(tol, 3) + ") over the " + std::to_string(k0) +
+                     " samples before the first input change"};
 }
 
 void IdentifyOptions::validate() const {
@@ -242,11 +237,12 @@ FitReport refit_with_whole_sample_delay(const IoLog& log, const FitReport& repor
   r.delay_estimate_s = report.delay_s;
   r.delay_estimate_stddev_s = report.delay_stddev_s;
   r.warnings.insert(r.warnings.begin(),
-                    "delay estimate " + fmt(report.delay_s) + " s (" +
-                        fmt(report.delay_s / log.ts_s, 5) + " samples) rounded to " +
+                    "delay estimate " + significant(report.delay_s) + " s (" +
+                        significant(report.delay_s / log.ts_s, 5) + " samples) rounded to " +
                         std::to_string(report.delay_samples_rounded()) +
                         " whole samples for the stage file and the model refitted (fit " +
-                        fmt(r.fit_percent, 6) + " % against " + fmt(report.fit_percent, 6) + " %)");
+                        significant(r.fit_percent, 6) + " % against " +
+                        significant(report.fit_percent, 6) + " %)");
   return r;
 }
 

@@ -6,40 +6,35 @@
 #include <vector>
 
 #include "pdilc/analysis/remedies.hpp"
+#include "pdilc/base/text_format.hpp"
 
 namespace pdilc {
 namespace {
-
-std::string num(double v, int precision = 6) {
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
 
 // The numbers of the analysis itself: Markov parameters, rho, sigma, the frequency bound.
 void explain_numbers(std::ostringstream& os, const AxisConvergence& r, const QFilter& Q) {
   const std::string ax = r.axis == 0 ? "x" : "y";
   const bool pd = r.position_domain;
   const int m = r.lead;
-  os << ax << ": p1 = h(1) = " << num(r.first_markov, 4)
+  os << ax << ": p1 = h(1) = " << significant(r.first_markov, 4)
      << (pd ? " (LTI equivalent at the nominal master speed)" : "")
      << " µm per unit of learned signal";
-  if (m > 1) os << ", h(m) = h(" << m << ") = " << num(r.markov_at_lead, 4);
+  if (m > 1) os << ", h(m) = h(" << m << ") = " << significant(r.markov_at_lead, 4);
   if (pd)
     os << "; the lead diagonal of Psi P Phi (one Markov parameter per node) ranges over ["
-       << num(r.lead_diag_min, 4) << ", " << num(r.lead_diag_max, 4) << "]";
+       << significant(r.lead_diag_min, 4) << ", " << significant(r.lead_diag_max, 4) << "]";
   os << ". ";
   // Asymptotic stability.
   if (r.rho_method == RhoMethod::structure) {
     os << "G is lower-triangular, so its eigenvalues are its diagonal, "
        << (pd ? "q (1 - a d_i) with d_i the lead diagonal at node i" : "q (1 - a h(m) - b h(m-1))")
-       << ": rho = " << num(r.spectral_radius, 8);
+       << ": rho = " << significant(r.spectral_radius, 8);
     if (pd) os << " (node " << r.rho_node << ")";
     os << ". ";
   } else if (r.rho_method == RhoMethod::bound) {
     os << r.rho_note << " ";
   } else if (r.rho_method != RhoMethod::skipped) {
-    os << "rho = " << num(r.spectral_radius, 8) << " (" << r.rho_note << "). ";
+    os << "rho = " << significant(r.spectral_radius, 8) << " (" << r.rho_note << "). ";
   }
   if (r.rho_method != RhoMethod::skipped) {
     if (r.asymptotically_stable)
@@ -68,7 +63,7 @@ void explain_numbers(std::ostringstream& os, const AxisConvergence& r, const QFi
        << "eigenvalue q to G. ";
   // Monotonic convergence.
   if (r.norm2_applications > 0 || r.norm2 > 0.0) {
-    os << "sigma = ||G||_2 = " << num(r.norm2, 8);
+    os << "sigma = ||G||_2 = " << significant(r.norm2, 8);
     if (r.monotonic)
       os << " < 1: ||v_j - v_inf|| shrinks at every trial (monotonic convergence in l2). ";
     else if (r.asymptotically_stable)
@@ -80,7 +75,7 @@ void explain_numbers(std::ostringstream& os, const AxisConvergence& r, const QFi
     if (r.freq_valid && r.norm2 > r.freq_sup * (1.0 + 1e-6) && edge > 0.5) {
       const bool start = r.sigma_start_share >= r.sigma_end_share;
       os << "sigma exceeds the frequency bound because of the trial's " << (start ? "start" : "end")
-         << ": " << num(100.0 * edge, 3) << "% of the worst-case direction lies in the "
+         << ": " << significant(100.0 * edge, 3) << "% of the worst-case direction lies in the "
          << (start ? "first" : "last") << " 2% of the grid";
       if (pd && r.max_cell_samples > 0)
         os << " (cells the master crosses slowly, at rest or accelerating, hold up to "
@@ -92,8 +87,8 @@ void explain_numbers(std::ostringstream& os, const AxisConvergence& r, const QFi
     }
   }
   if (r.freq_valid) {
-    os << "The frequency bound sup |Q (1 - L H)| = " << num(r.freq_sup, 8) << " peaks at "
-       << num(r.freq_peak_hz, 4) << " Hz" << (pd ? " (at the nominal master speed)" : "");
+    os << "The frequency bound sup |Q (1 - L H)| = " << significant(r.freq_sup, 8) << " peaks at "
+       << significant(r.freq_peak_hz, 4) << " Hz" << (pd ? " (at the nominal master speed)" : "");
     if (std::abs(r.freq_sup - 1.0) <= 1e-9)
       // Typically at 0 Hz in the parallel architecture: the PID's integral action cancels a
       // constant learned signal, so H(1) = 0 and Q(1)(1 - L(1) H(1)) = 1 exactly.
@@ -118,25 +113,25 @@ std::vector<std::string> remedy_clauses(const AxisConvergence& r, const Converge
   const int m = r.lead;
   if (x.forget_rho > 0.0) {
     std::ostringstream c;
-    c << "a forgetting factor q < " << num(x.forget_rho, 8) << " gives rho < 1";
+    c << "a forgetting factor q < " << significant(x.forget_rho, 8) << " gives rho < 1";
     if (x.forget_bound > 0.0)
-      c << ", and q < " << num(x.forget_bound, 8) << " brings the frequency bound below 1"
+      c << ", and q < " << significant(x.forget_bound, 8) << " brings the frequency bound below 1"
         << (r.toeplitz ? " (and sigma with it, G being Toeplitz)" : "");
     c << ", at the price of a converged error that no longer goes to zero (eq. (24) with Q != I)";
     can.push_back(c.str());
   }
   if (x.reversed) {
     std::ostringstream c;
-    c << "reversed learning gains (a = " << num(-r.a, 6) << ", b = " << num(-r.b, 6)
-      << ") give rho = " << num(x.reversed_rho, 8) << (x.reversed_rho < 1.0 ? " < 1" : " >= 1")
-      << " and a frequency bound of " << num(x.reversed_bound, 8)
-      << (x.reversed_bound < 1.0 ? " < 1" : " >= 1");
+    c << "reversed learning gains (a = " << significant(-r.a, 6) << ", b = " << significant(-r.b, 6)
+      << ") give rho = " << significant(x.reversed_rho, 8)
+      << (x.reversed_rho < 1.0 ? " < 1" : " >= 1") << " and a frequency bound of "
+      << significant(x.reversed_bound, 8) << (x.reversed_bound < 1.0 ? " < 1" : " >= 1");
     can.push_back(c.str());
   }
   {
     std::ostringstream c;
     c << "the " << to_string(x.other_architecture) << " architecture has h(" << m
-      << ") = " << num(x.other_markov_at_lead, 4)
+      << ") = " << significant(x.other_markov_at_lead, 4)
       << (x.other_markov_at_lead * r.markov_at_lead > 0.0
               ? " (the same sign: no help for the sign problem)"
               : " (the opposite sign)");
@@ -145,27 +140,27 @@ std::vector<std::string> remedy_clauses(const AxisConvergence& r, const Converge
   if (x.positive_lead > 0) {
     std::ostringstream c;
     c << "a lead m = " << x.positive_lead << " (the first lag with h(m) > 0) gives a frequency "
-      << "bound of " << num(x.positive_lead_bound, 8)
+      << "bound of " << significant(x.positive_lead_bound, 8)
       << (x.positive_lead_bound < 1.0 ? " < 1" : " >= 1") << " (G is then not triangular: h(1.."
       << x.positive_lead - 1 << ") != 0)";
     can.push_back(c.str());
   }
   std::ostringstream c;
   if (x.unit_dc) {
-    c << "|H(1)| = " << num(x.h_dc, 3)
+    c << "|H(1)| = " << significant(x.h_dc, 3)
       << (integral_action ? " (the feedback's integral action rejects a constant learned signal)"
                           : "")
       << ", so |1 - L H| = 1 at zero frequency: no Q of unit DC gain (the identity or any "
          "low-pass) can bring the frequency bound below 1, only a forgetting factor can";
     if (x.first_above_hz >= 0.0)
-      c << "; |1 - L H| first exceeds 1 at " << num(x.first_above_hz, 4) << " Hz"
+      c << "; |1 - L H| first exceeds 1 at " << significant(x.first_above_hz, 4) << " Hz"
         << (integral_action ? " (integral action gives H a phase lead at low frequency)" : "");
   } else if (x.first_above_hz >= 0.0) {
-    c << "|1 - L H| first exceeds 1 at " << num(x.first_above_hz, 4) << " Hz";
+    c << "|1 - L H| first exceeds 1 at " << significant(x.first_above_hz, 4) << " Hz";
     if (!x.best_lowpass.empty())
       c << "; of the zero-phase low-pass filters tried (orders 1, 2, 4; cutoffs 0.1, 0.5 and 2 "
            "times that frequency) the best, "
-        << x.best_lowpass << ", gives a frequency bound of " << num(x.best_lowpass_bound, 8)
+        << x.best_lowpass << ", gives a frequency bound of " << significant(x.best_lowpass_bound, 8)
         << (x.best_lowpass_bound < 1.0 ? " < 1" : " >= 1: a low-pass Q does not cure it here");
   }
   if (!c.str().empty()) can.push_back(c.str());
@@ -180,7 +175,7 @@ std::string explain_axis(const AxisConvergence& r, const AxisLoop& loop,
   if (!r.feedback_stable) {
     os << (r.axis == 0 ? "x" : "y")
        << ": the feedback loop alone is unstable (largest closed-loop pole |z| = "
-       << num(r.feedback_pole_radius) << "): fix the feedback gains before learning; the "
+       << significant(r.feedback_pole_radius) << "): fix the feedback gains before learning; the "
        << "lifted numbers below describe an exploding trial.";
     return os.str();
   }

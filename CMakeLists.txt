@@ -11,6 +11,7 @@ endif()
 
 option(PDILC_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(PDILC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PDILC_BUILD_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; scripts/run fuzz)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED CONFIG)
 find_package(SUNDIALS 6 REQUIRED CONFIG)
@@ -147,4 +148,8 @@ if(PDILC_BUILD_BENCH)
     target_compile_options(${name} PRIVATE -Wall -Wextra)
     target_link_libraries(${name} PRIVATE pdilc::pdilc benchmark::benchmark)
   endforeach()
+endif()
+
+if(PDILC_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

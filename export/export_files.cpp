@@ -11,6 +11,7 @@
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/enum_names.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/temp_files.hpp"
 #include "pdilc/export/export_c_header.hpp"
 #include "pdilc/export/export_csv.hpp"
 #include "pdilc/export/export_json.hpp"
@@ -166,15 +167,12 @@ std::vector<std::string> write_export(const std::vector<ExportedFile>& files,
   make_directories(out_dir);
   std::error_code ec;
   require(fs::is_directory(out_dir, ec), out_dir, ": not a directory");
-  // Stage everything first: a failure leaves the output directory as it was.
-  const fs::path staging = fs::path(out_dir) / (".pdilc-export." + std::to_string(::getpid()));
-  const auto remove_staging = [&] {
-    std::error_code ignore;
-    fs::remove_all(staging, ignore);
-  };
+  // Stage everything first: a failure leaves the output directory as it was. The staging
+  // directory is a registered temporary (removed on a signal, or by the next run after a kill).
+  const fs::path staging = make_temporary_path((fs::path(out_dir) / "export").string());
+  const auto remove_staging = [&] { remove_temporary(staging.string()); };
   std::vector<std::string> paths;
   try {
-    remove_staging();
     fs::create_directory(staging, ec);
     require(!ec, out_dir, ": cannot write into the output directory: ", ec.message());
     for (const auto& f : files) {

@@ -169,7 +169,6 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
         v += (v.empty() ? "" : ",") + std::to_string(m);
     } else {
       v = t.string_or("leads", "");
-      at_key("leads", [&] { (void)parse_leads(v, "lead"); });
     }
     at_key("leads", [&] {
       TuneSettings probe;

@@ -151,8 +151,9 @@ void remove_temporary(const std::string& path) {
 void remove_all_temporaries() { registry().close_for_exit(); }
 
 int remove_stale_temporaries(const std::string& dir) {
-  if (!registry().first_scan(fs::absolute(dir).lexically_normal().string())) return 0;
   std::error_code ec;
+  const fs::path where = fs::absolute(dir, ec);
+  if (!registry().first_scan((ec ? fs::path(dir) : where).lexically_normal().string())) return 0;
   fs::directory_iterator it(dir, ec), end;
   if (ec) return 0;  // a directory that does not exist yet holds nothing stale
   const long self = ::getpid();

@@ -1,0 +1,6 @@
+// libFuzzer entry point of the axis_toml harness (tests/fuzz/harnesses.hpp).
+#include "harnesses.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return pdilc::fuzz::axis_toml(data, size);
+}

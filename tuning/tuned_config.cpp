@@ -29,8 +29,12 @@ std::string now_utc() {
 void TunedConfig::validate() const {
   stage.validate();
   learning.validate();
-  require(learning.controller != ControllerKind::fb,
-          "tuned config: learning.controller = fb: expected tdilc or pdilc");
+  require(
+      learning.controller == ControllerKind::tdilc || learning.controller == ControllerKind::pdilc,
+      "tuned config: learning.controller = ", to_string(learning.controller),
+      ": expected tdilc or pdilc");
+  require(!learning.law.model_based(), "tuned config: learning law ", learning.law.to_string(),
+          ": a tuned config holds a PD-type law (eq. (20))");
   for (int a = 0; a < 2; ++a) {
     const std::string axis = Stage::axis_name(a);
     require(!feedforward[a].empty(), "tuned config: feedforward.", axis, ": empty table");

@@ -10,8 +10,10 @@
 #include "commands.hpp"
 #include "pdilc/analysis/converged_prediction.hpp"
 #include "pdilc/analysis/convergence.hpp"
+#include "pdilc/analysis/coupled_convergence.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/size_limits.hpp"
+#include "pdilc/learning/trial.hpp"
 #include "pdilc/plants/stage_file.hpp"
 #include "pdilc/report/convergence_explanation.hpp"
 #include "scenario_options.hpp"
@@ -42,6 +44,10 @@ int run_analyze(const AnalyzeOptions& o) {
     // Measured: ~190 bytes a sample (N = 10^6: 190 MB).
     require_size(static_cast<double>(*o.samples), kMaxTrialSamples, 190.0, "--samples", "samples");
   }
+  const bool ccilc = s.controller == ControllerKind::ccilc;
+  require(!(ccilc && o.samples),
+          "--samples: CCILC's coupling gains follow the trajectory's "
+          "contour: analyse it on the trajectory itself (without --samples)");
 
   // The analysis is of the linear part of each axis.
   Stage stage = o.scenario.load_stage();
@@ -63,10 +69,11 @@ int run_analyze(const AnalyzeOptions& o) {
   Trajectory analysed = tr;
   if (o.samples) {
     const auto n = static_cast<std::size_t>(*o.samples);
-    if (s.controller == ControllerKind::tdilc) {
+    if (time_indexed(s.controller)) {
       notes.push_back("--samples " + std::to_string(n) + ": the lifted matrices have N = " +
                       std::to_string(n) + " samples (the trajectory has " +
                       std::to_string(tr.size()) + "); eq. (24) is not evaluated");
+      resolve_model_laws(stage, n, setup);  // a model-based law's model has N samples too
     } else {
       // PDILC: a master at constant nominal speed V (the trajectory's cruise speed) for n samples,
       // from rest at x = 0; the slave stays at 0. Its grid, lookup and crossings replace the
@@ -103,9 +110,19 @@ int run_analyze(const AnalyzeOptions& o) {
         std::string("PDILC: the slave's lookup and crossings use the measured master at run time; "
                     "the analysis linearises them at the master reference (docs/convergence.md)"));
 
+  // CCILC: the joint iteration of both axes (the per-axis rows are its coupling-free part).
+  std::optional<CoupledConvergence> coupled;
+  if (ccilc) {
+    coupled = analyze_coupled(lx, ly, setup, make_contour_reference(tr));
+    notes.push_back(
+        "CCILC: the per-axis rows and their explanations are of each axis' learning with the "
+        "coupling removed; the coupled line is the joint iteration CCILC runs; eq. (24) is not "
+        "evaluated for it (`pdilc simulate` runs it)");
+  }
+
   // eq. (24) where the iteration converges.
   std::optional<ConvergedPrediction> pred[2];
-  if (!o.samples)
+  if (!o.samples && !ccilc)
     for (int a = 0; a < 2; ++a)
       if (rep.axes[a].asymptotically_stable)
         pred[a] = predict_converged(a == 0 ? lx : ly, setup, a, a == 0 ? tr.x : tr.y);
@@ -118,6 +135,7 @@ int run_analyze(const AnalyzeOptions& o) {
     j["architecture"] = to_string(s.architecture);
     j["q"] = s.q.to_string();
     j["lead"] = s.lead;
+    j["law"] = s.law.to_string();
     j["setup"] = rep.setup;
     j["samples"] = N;
     j["grid_points"] = setup.grid_points;
@@ -135,6 +153,8 @@ int run_analyze(const AnalyzeOptions& o) {
       ax["first_markov"] = finite(r.first_markov);
       ax["markov_at_lead"] = finite(r.markov_at_lead);
       ax["lead_diagonal"] = {finite(r.lead_diag_min), finite(r.lead_diag_max)};
+      ax["law"] = r.law;
+      ax["by_construction"] = r.by_construction;
       ax["a"] = finite(r.a);
       ax["b"] = finite(r.b);
       ax["feedback_stable"] = r.feedback_stable;
@@ -149,11 +169,34 @@ int run_analyze(const AnalyzeOptions& o) {
         ax["predicted"] = nullptr;
       j["axes"][Stage::axis_name(a)] = ax;
     }
+    if (coupled) {
+      const CoupledConvergence& c = *coupled;
+      j["coupled"] = {
+          {"spectral_radius", finite(c.spectral_radius)},
+          {"method", to_string(c.rho_method)},
+          {"rho_reliable", c.rho_reliable},
+          {"norm2", finite(c.norm2)},
+          {"norm2_rel_accuracy", finite(c.norm2_rel_accuracy)},
+          {"freq_sup", c.freq_valid ? finite(c.freq_sup) : nlohmann::json(nullptr)},
+          {"freq_peak_hz", c.freq_valid ? finite(c.freq_peak_hz) : nlohmann::json(nullptr)},
+          {"freq_direction_deg",
+           c.freq_valid ? finite(c.freq_direction_deg) : nlohmann::json(nullptr)},
+          {"directions", c.directions},
+          {"coupling", c.coupling},
+          {"linearised", c.linearised},
+          {"contour_a", finite(c.contour_a)},
+          {"contour_b", finite(c.contour_b)},
+          {"dimension", c.dimension},
+          {"asymptotically_stable", c.asymptotically_stable},
+          {"monotonic", c.monotonic},
+          {"explanation", c.explanation}};
+    }
     j["notes"] = notes;
     std::cout << j.dump(2) << "\n";
     return 0;
   }
   std::cout << "stage " << stage.name << ", trajectory " << analysed.name << "\n" << rep.summary();
+  if (coupled) std::cout << "\n" << coupled->summary() << "\n\n" << coupled->explanation << "\n";
   for (int a = 0; a < 2; ++a)
     if (pred[a]) std::cout << "\n" << Stage::axis_name(a) << ": " << pred[a]->summary() << "\n";
   for (const auto& n : notes) std::cout << "\nnote: " << n << "\n";

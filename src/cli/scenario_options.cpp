@@ -79,7 +79,10 @@ PidGains parse_gains(const std::string& text, const std::string& option) {
 void LearningOptions::add_to(CLI::App* app, const std::string& default_controller,
                              bool with_iterations) {
   controller = default_controller;
-  app->add_option("--controller", controller, "fb | tdilc | pdilc")->capture_default_str();
+  app->add_option("--controller", controller,
+                  "fb | tdilc | pdilc | ccilc (cross-coupled: TDILC plus learning on the estimated "
+                  "contour error)")
+      ->capture_default_str();
   if (with_iterations)
     app->add_option("--iterations", iterations,
                     "learning iterations after iteration 0 (feedback only)")
@@ -101,6 +104,19 @@ void LearningOptions::add_to(CLI::App* app, const std::string& default_controlle
                   "x learning gains KP,KI,KD (default: the stage's [x.learning])");
   app->add_option("--learn-y", learn_y,
                   "y learning gains KP,KI,KD (default: the stage's [y.learning])");
+  app->add_option("--law", law,
+                  "TDILC learning law: pd (eq. (20)) | norm-optimal:W (argmin ||e||^2 + "
+                  "W ||du||^2 on the loop model, W > 0; W or WX,WY) | adjoint:GAMMA (gradient, "
+                  "du = GAMMA P^T e, 0 < GAMMA < 2/||P||^2; GAMMA or GX,GY); the model-based laws "
+                  "need --lead 1")
+      ->capture_default_str();
+  app->add_option("--learn-contour", learn_contour,
+                  "CCILC contour learning gains KP,KI,KD (default: the mean of the axes' "
+                  "learning gains)");
+  app->add_option("--coupling", coupling,
+                  "CCILC coupling gains: linear (Koren, eq. (11)) | circular (Koren and Lo, "
+                  "eq. (12)) | vector (the normal of eq. (14))")
+      ->capture_default_str();
 }
 
 LearningSettings LearningOptions::settings() const {
@@ -115,6 +131,9 @@ LearningSettings LearningOptions::settings() const {
   s.master = master == "x" ? 0 : 1;
   if (!learn_x.empty()) s.gains_x = parse_gains(learn_x, "--learn-x");
   if (!learn_y.empty()) s.gains_y = parse_gains(learn_y, "--learn-y");
+  s.law = LawSpec::parse(law);
+  if (!learn_contour.empty()) s.gains_contour = parse_gains(learn_contour, "--learn-contour");
+  s.coupling = parse_contour_estimator(coupling, "--coupling");
   s.validate();
   return s;
 }

@@ -36,7 +36,10 @@ struct LearningOptions {
   std::string architecture = "parallel";
   std::optional<double> dx_um;
   std::string master = "x";
-  std::string learn_x, learn_y;  // "KP,KI,KD" overrides of the stage's learning gains
+  std::string learn_x, learn_y;       // "KP,KI,KD" overrides of the stage's learning gains
+  std::string law = "pd";             // TDILC: pd | norm-optimal:W[,WY] | adjoint:GAMMA[,GY]
+  std::string learn_contour;          // CCILC: "KP,KI,KD" contour learning gains
+  std::string coupling = "circular";  // CCILC: linear | circular | vector
 
   void add_to(CLI::App* app, const std::string& default_controller = "fb",
               bool with_iterations = true);

@@ -83,7 +83,7 @@ TEST_CASE("pdilc analyze refuses bad input with one line on stderr",
     REQUIRE(r.err.find('\n') == r.err.size() - 1);
   };
   bad("--controller fb", "--controller fb: feedback only has no learning iteration to analyse");
-  bad("--controller mpc", "--controller mpc: expected fb, tdilc or pdilc");
+  bad("--controller mpc", "--controller mpc: expected fb, tdilc, pdilc or ccilc");
   bad("--q lowpass:2:600",
       "--q lowpass:2:600: cutoff 600 Hz is at or above the Nyquist frequency 500 Hz (sample rate "
       "1000 Hz)");

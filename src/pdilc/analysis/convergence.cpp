@@ -1,6 +1,5 @@
 #include "pdilc/analysis/convergence.hpp"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -10,7 +9,7 @@
 #include "pdilc/analysis/frequency_bound.hpp"
 #include "pdilc/analysis/krylov.hpp"
 #include "pdilc/analysis/lifted_operator.hpp"
-#include "pdilc/base/constants.hpp"
+#include "pdilc/analysis/spectral_estimates.hpp"
 #include "pdilc/base/enum_names.hpp"
 #include "pdilc/base/error.hpp"
 
@@ -30,7 +29,11 @@ class AxisAnalysis {
  public:
   AxisAnalysis(const AxisLoop& loop, const LearningSetup& setup, int axis, std::size_t samples,
                const AnalysisOptions& o)
-      : loop_(loop), setup_(setup), o_(o), it_(loop, setup, axis, samples) {
+      : loop_(loop),
+        setup_(setup),
+        o_(o),
+        it_(loop, setup, axis, samples),
+        map_(as_linear_map(it_)) {
     r_.axis = axis;
   }
 
@@ -54,8 +57,10 @@ class AxisAnalysis {
     r_.grid_points = it_.grid_points();
     r_.dimension = it_.dim();
     r_.lead = it_.lead();
-    r_.a = it_.coefficients().a;
-    r_.b = it_.coefficients().b;
+    const ModelLaw* law = it_.model_law();
+    r_.law = law ? law->describe() : "pd";
+    r_.a = law ? 0.0 : it_.coefficients().a;
+    r_.b = law ? 0.0 : it_.coefficients().b;
     const QFilter& Q = it_.q();
     r_.q_dc = Q.is_scalar() ? Q.scalar() : std::abs(Q.response(0.0));
     m_ = static_cast<std::size_t>(r_.lead);
@@ -73,7 +78,12 @@ class AxisAnalysis {
         r_.max_cell_samples = std::max(r_.max_cell_samples, ++count[c]);
       for (std::size_t i = 0; i < r_.dimension; ++i) r_.empty_cells += count[i] ? 0 : 1;
     }
-    if (Q.is_scalar()) {
+    if (law) {
+      // L is not causal: G is full. On the loop it was built for, with a scalar Q, symmetric.
+      r_.by_construction = Q.is_scalar() && std::abs(Q.scalar()) <= 1.0 && ss_h1_nonzero() &&
+                           same_loop(law->model().loop(), loop_) &&
+                           law->model().architecture() == setup_.architecture;
+    } else if (Q.is_scalar()) {
       if (!r_.position_domain) {
         r_.triangular = true;
         for (std::size_t k = 1; k < m_; ++k) r_.triangular = r_.triangular && h_[k] == 0.0;
@@ -81,7 +91,7 @@ class AxisAnalysis {
         r_.triangular = m_ == 1;
       }
     }
-    r_.toeplitz = !r_.position_domain && Q.is_scalar() && m_ == 1;
+    r_.toeplitz = !law && !r_.position_domain && Q.is_scalar() && m_ == 1;
     r_.first_markov = h_.size() > 1 ? h_[1] : 0.0;
     r_.markov_at_lead = h_.size() > m_ ? h_[m_] : 0.0;
   }
@@ -102,8 +112,12 @@ class AxisAnalysis {
       r_.markov_at_lead = lti.markov(m_, h_);
     }
     const QFilter& Q = it_.q();
+    const ModelLaw* law = it_.model_law();
+    const LawSymbol symbol =
+        law ? LawSymbol([law](double, std::complex<double> H) { return law->symbol(H); })
+            : pd_symbol(r_.a, r_.b, r_.lead);
     const FrequencyPeak peak = frequency_peak(
-        fd, lti, [&](double t) { return std::abs(Q.response(t)); }, r_.a, r_.b, r_.lead);
+        fd, lti, [&](double t) { return std::abs(Q.response(t)); }, symbol);
     r_.freq_valid = o_.frequency && std::isfinite(peak.sup);
     if (r_.freq_valid) {
       r_.freq_sup = peak.sup;
@@ -115,7 +129,7 @@ class AxisAnalysis {
   void dense_if_small() {
     small_ = r_.dimension <= o_.dense_always;
     if (small_ && (o_.norm2 || (o_.spectral_radius && !r_.triangular)))
-      dense_ = dense_iteration_matrix(it_);
+      dense_ = dense_iteration_matrix(map_);
   }
 
   // sigma = ||G||_2 (not for an unstable feedback loop: its lifted matrices explode with N),
@@ -123,42 +137,20 @@ class AxisAnalysis {
   void norm2() {
     if (!o_.norm2 || !r_.feedback_stable) return;
     const std::size_t d = r_.dimension;
-    Eigen::VectorXd top;  // top right singular vector of G
-    if (small_) {
-      Eigen::BDCSVD<Eigen::MatrixXd> svd(dense_, Eigen::ComputeThinV);
-      r_.norm2 = svd.singularValues()(0);
-      r_.norm2_rel_accuracy = 1e-14;
-      r_.norm2_converged = true;
-      top = svd.matrixV().col(0);
-    } else {
-      // Start near the top singular vector of a Toeplitz section: a half-sine window times the
-      // frequency where the bound peaks, plus a little of a fixed pseudo-random vector.
-      std::vector<double> x0(d);
-      std::uint64_t state = 0x9E3779B97F4A7C15ull;
-      const double tpk = r_.freq_valid ? r_.freq_peak_rad : 0.0;
-      for (std::size_t i = 0; i < d; ++i) {
-        state = state * 6364136223846793005ull + 1442695040888963407ull;
-        const double rnd = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
-        x0[i] = std::sin(kPi * (i + 1.0) / (d + 1.0)) * std::cos(tpk * static_cast<double>(i)) +
-                1e-2 * rnd;
-      }
-      std::vector<double> tmp(d);
-      const auto op = [&](const double* x, double* y) {
-        it_.apply(x, tmp.data());
-        it_.apply_transpose(tmp.data(), y);
-      };
-      const TopEigen te = lanczos_top(op, d, std::move(x0), o_.norm2_tolerance,
-                                      o_.norm2_max_applications, o_.lanczos_basis, o_.lanczos_keep);
-      r_.norm2 = std::sqrt(std::max(0.0, te.theta));
-      top = te.vector;
-      r_.norm2_applications = te.applications;
-      r_.norm2_converged = te.converged;
-      r_.norm2_rel_accuracy = te.theta > 0.0 ? te.residual / (2.0 * te.theta) : 1.0;
-      // For an exact Toeplitz section the frequency bound is a rigorous upper bound.
-      if (r_.toeplitz && r_.freq_valid && r_.freq_sup >= r_.norm2)
-        r_.norm2_rel_accuracy =
-            std::min(r_.norm2_rel_accuracy, (r_.freq_sup - r_.norm2) / r_.norm2);
-    }
+    // Lanczos starts near the top singular vector of a Toeplitz section, at the frequency where
+    // the bound peaks.
+    const Norm2Estimate ne = estimate_norm2(
+        map_, small_ ? dense_ : Eigen::MatrixXd(),
+        small_ ? std::vector<double>() : lanczos_start(d, r_.freq_valid ? r_.freq_peak_rad : 0.0),
+        o_);
+    r_.norm2 = ne.norm2;
+    r_.norm2_rel_accuracy = ne.rel_accuracy;
+    r_.norm2_converged = ne.converged;
+    r_.norm2_applications = ne.applications;
+    // For an exact Toeplitz section the frequency bound is a rigorous upper bound.
+    if (!small_ && r_.toeplitz && r_.freq_valid && r_.freq_sup >= r_.norm2)
+      r_.norm2_rel_accuracy = std::min(r_.norm2_rel_accuracy, (r_.freq_sup - r_.norm2) / r_.norm2);
+    const Eigen::VectorXd& top = ne.top;
     if (top.size() == static_cast<Eigen::Index>(d) && d >= 4) {
       const Eigen::Index k = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(d) / 50);
       const double total = top.squaredNorm();
@@ -188,44 +180,21 @@ class AxisAnalysis {
       return;
     }
     if (!r_.feedback_stable) return;
-    double rg = -1.0, rt = -1.0;
-    int apps = 0;
-    std::string how;
-    const auto agree = [&] {
-      return rg >= 0.0 && rt >= 0.0 && std::abs(rg - rt) <= o_.rho_agreement * std::max(rg, rt);
-    };
-    if (!small_) {
-      rg = arnoldi_rho(it_, false, o_.rho_tolerance, o_.rho_max_applications, apps);
-      if (rg >= 0.0) rt = arnoldi_rho(it_, true, o_.rho_tolerance, o_.rho_max_applications, apps);
-      how = "Arnoldi on G and G^T";
-      if (agree()) r_.rho_method = RhoMethod::arnoldi;
-    }
-    if (r_.rho_method == RhoMethod::skipped && d <= std::max(o_.dense_limit, o_.dense_always)) {
-      if (dense_.size() == 0) dense_ = dense_iteration_matrix(it_);
-      rg = dense_rho(dense_);
-      rt = dense_rho(dense_.transpose());
-      how = "dense eigenvalues of G and G^T";
-      if (agree()) r_.rho_method = RhoMethod::dense;
-    }
-    if (r_.rho_method != RhoMethod::skipped) {
-      r_.spectral_radius = std::max(rg, rt);
+    if (r_.by_construction && o_.norm2) {
+      r_.spectral_radius = r_.norm2;
+      r_.rho_method = RhoMethod::symmetric;
       r_.rho_reliable = true;
-      r_.rho_note = how + " agree to " + num(std::abs(rg - rt) / std::max(rg, rt), 2);
+      r_.rho_note =
+          "symmetric (a model-based law on its own model, scalar Q): rho = sigma; every "
+          "eigenvalue is inside the unit circle because h(1) != 0";
       return;
     }
-    r_.rho_method = RhoMethod::bound;
-    r_.rho_reliable = false;
-    r_.spectral_radius = r_.norm2 * (1.0 + r_.norm2_rel_accuracy);
-    std::ostringstream os;
-    os << "The eigenvalues of this non-triangular G could not be computed reliably in floating "
-          "point at this size (";
-    if (rg >= 0.0 && rt >= 0.0)
-      os << how << " give " << num(rg, 8) << " and " << num(rt, 8)
-         << ": an ill-conditioned, strongly non-normal eigenproblem";
-    else
-      os << how << " did not converge within " << o_.rho_max_applications << " applications";
-    os << "), so rho is reported as its upper bound sigma = " << num(r_.spectral_radius, 8) << ".";
-    r_.rho_note = os.str();
+    const RhoEstimate re =
+        estimate_rho(map_, dense_, small_, r_.norm2 * (1.0 + r_.norm2_rel_accuracy), o_);
+    r_.spectral_radius = re.rho;
+    r_.rho_method = re.method;
+    r_.rho_reliable = re.reliable;
+    r_.rho_note = re.note;
   }
 
   // An unstable feedback loop can overflow its long simulations: no inf or NaN leaves here.
@@ -251,13 +220,17 @@ class AxisAnalysis {
           r_.rho_reliable ? r_.spectral_radius < 1.0 : (o_.norm2 && sigma_hi < 1.0);
     else
       r_.asymptotically_stable = r_.monotonic;
+    if (r_.by_construction) r_.asymptotically_stable = r_.monotonic = true;
     if (!r_.feedback_stable) r_.asymptotically_stable = r_.monotonic = false;
   }
+
+  bool ss_h1_nonzero() const { return h_.size() > 1 && h_[1] != 0.0; }
 
   const AxisLoop& loop_;
   const LearningSetup& setup_;
   const AnalysisOptions& o_;
   LiftedIteration it_;
+  LinearMap map_;  // it_ as a map
   AxisConvergence r_;
   std::size_t m_ = 1;
   LearnedSignalLoop ss_;
@@ -288,11 +261,10 @@ void AnalysisOptions::validate() const {
 }
 
 const char* to_string(RhoMethod m) {
-  static constexpr EnumName<RhoMethod> kNames[] = {{RhoMethod::structure, "structure"},
-                                                   {RhoMethod::arnoldi, "arnoldi"},
-                                                   {RhoMethod::dense, "dense"},
-                                                   {RhoMethod::bound, "bound"},
-                                                   {RhoMethod::skipped, "skipped"}};
+  static constexpr EnumName<RhoMethod> kNames[] = {
+      {RhoMethod::structure, "structure"}, {RhoMethod::symmetric, "symmetric"},
+      {RhoMethod::arnoldi, "arnoldi"},     {RhoMethod::dense, "dense"},
+      {RhoMethod::bound, "bound"},         {RhoMethod::skipped, "skipped"}};
   return enum_name(kNames, m);
 }
 

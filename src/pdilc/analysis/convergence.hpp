@@ -45,6 +45,7 @@ struct AnalysisOptions {
 
 enum class RhoMethod {
   structure,  // G lower-triangular: eigenvalues on its diagonal (exact)
+  symmetric,  // G symmetric (a model-based law on its own model, scalar Q): rho = sigma
   arnoldi,    // Arnoldi on G and G^T agree
   dense,      // dense eigenvalues of G and G^T agree
   bound,      // no reliable eigenvalue: spectral_radius is sigma, an upper bound
@@ -59,7 +60,8 @@ struct AxisConvergence {
   std::size_t grid_points = 0;   // M (TDILC: N)
   std::size_t dimension = 0;     // M - m: size of G
   int lead = 1;                  // m
-  double a = 0.0, b = 0.0;       // learning coefficients of eq. (20)
+  std::string law = "pd";        // the learning law: pd (eq. (20)) or ModelLaw::describe()
+  double a = 0.0, b = 0.0;       // learning coefficients of eq. (20) (0 for a model-based law)
   double q_dc = 1.0;             // Q at zero frequency (forgetting factor, or 1)
   bool feedback_stable = true;   // the feedback loop alone
   double feedback_pole_radius = 0.0;
@@ -96,6 +98,12 @@ struct AxisConvergence {
   // G is lower-triangular (scalar Q; TDILC with h(1..m-1) = 0, or PDILC with m = 1): its
   // eigenvalues are its diagonal.
   bool triangular = false;
+  // A model-based law analysed on the loop it was built for, with a scalar Q (|q| <= 1):
+  // G = q (I - L' P') is symmetric with every eigenvalue in (0, q] (norm-optimal) or
+  // (-q, q] (adjoint, gamma < 2/||P||^2), strictly inside the unit circle when h(1) != 0 (P' is
+  // then invertible). rho < 1 and sigma < 1 hold by that structure even where the computed sigma
+  // rounds to 1 (the slowest directions contract by 1 - O(sigma_min(P')^2)).
+  bool by_construction = false;
 
   bool asymptotically_stable = false;  // rho < 1 (or, if rho is unreliable, sigma < 1)
   bool monotonic = false;              // sigma < 1 (or a Toeplitz G with freq_sup < 1)

@@ -64,12 +64,16 @@ std::vector<std::complex<double>> LtiEquivalent::on_fft_grid(std::size_t L) cons
   return out;
 }
 
-double FrequencyData::bound(const std::function<double(double)>& qmag, double a, double b, int m,
+LawSymbol pd_symbol(double a, double b, int m) {
+  return [a, b, m](double theta, std::complex<double>) { return learning_symbol(a, b, m, theta); };
+}
+
+double FrequencyData::bound(const std::function<double(double)>& qmag, const LawSymbol& L,
                             std::size_t* arg) const {
   double best = -1.0;
   std::size_t bi = 0;
   for (std::size_t i = 0; i < theta.size(); ++i) {
-    const double f = qmag(theta[i]) * std::abs(1.0 - learning_symbol(a, b, m, theta[i]) * H[i]);
+    const double f = qmag(theta[i]) * std::abs(1.0 - L(theta[i], H[i]) * H[i]);
     if (f > best) best = f, bi = i;
   }
   if (arg) *arg = bi;
@@ -106,15 +110,16 @@ FrequencyData frequency_grid(LtiEquivalent& lti, int points, double rate_hz) {
 }
 
 FrequencyPeak frequency_peak(const FrequencyData& fd, LtiEquivalent& lti,
-                             const std::function<double(double)>& qmag, double a, double b, int m) {
+                             const std::function<double(double)>& qmag, const LawSymbol& L) {
   std::size_t arg = 0;
   FrequencyPeak p;
-  p.sup = fd.bound(qmag, a, b, m, &arg);
+  p.sup = fd.bound(qmag, L, &arg);
   p.theta = fd.theta[arg];
   const double lo = fd.theta[arg > 0 ? arg - 1 : 0];
   const double hi = fd.theta[std::min(arg + 1, fd.theta.size() - 1)];
   const auto f = [&](double t) {
-    return qmag(t) * std::abs(1.0 - learning_symbol(a, b, m, t) * lti(t));
+    const std::complex<double> H = lti(t);
+    return qmag(t) * std::abs(1.0 - L(t, H) * H);
   };
   const Maximum1d refined = golden_section_max(f, lo, hi);
   if (refined.f > p.sup) p.sup = refined.f, p.theta = refined.x;

@@ -18,6 +18,11 @@ inline std::complex<double> learning_symbol(double a, double b, int m, double th
   return a * std::polar(1.0, m * theta) + b * std::polar(1.0, (m - 1) * theta);
 }
 
+// A learning law's symbol L(e^{j theta}) given the loop's H(e^{j theta}) (the model-based laws'
+// symbols are functions of H: ModelLaw::symbol).
+using LawSymbol = std::function<std::complex<double>(double theta, std::complex<double> H)>;
+LawSymbol pd_symbol(double a, double b, int m);  // learning_symbol(a, b, m, theta)
+
 // The learning grid's LTI equivalent of Psi P_N Phi: TDILC, or PDILC with r = dx / (V Ts) = 1
 // samples per grid step: H itself (exact rational). Otherwise the sequence
 // g(n) = s(n r) - s((n - 1) r), s the step response of H linearly interpolated between samples:
@@ -49,8 +54,12 @@ struct FrequencyData {
   double rate_hz = 1.0;                 // grid steps per second (1/Ts, or V/dx for PDILC)
 
   // max over the grid of |Q(theta)| |1 - L H|; `arg` receives the grid index of the maximum.
-  double bound(const std::function<double(double)>& qmag, double a, double b, int m,
+  double bound(const std::function<double(double)>& qmag, const LawSymbol& L,
                std::size_t* arg = nullptr) const;
+  double bound(const std::function<double(double)>& qmag, double a, double b, int m,
+               std::size_t* arg = nullptr) const {
+    return bound(qmag, pd_symbol(a, b, m), arg);
+  }
   double hz(double theta) const;  // theta [rad per grid step] in Hz
 };
 
@@ -64,6 +73,11 @@ struct FrequencyPeak {
 };
 // The bound's grid maximum refined by golden section between its neighbouring grid points.
 FrequencyPeak frequency_peak(const FrequencyData& fd, LtiEquivalent& lti,
-                             const std::function<double(double)>& qmag, double a, double b, int m);
+                             const std::function<double(double)>& qmag, const LawSymbol& L);
+inline FrequencyPeak frequency_peak(const FrequencyData& fd, LtiEquivalent& lti,
+                                    const std::function<double(double)>& qmag, double a, double b,
+                                    int m) {
+  return frequency_peak(fd, lti, qmag, pd_symbol(a, b, m));
+}
 
 }  // namespace pdilc

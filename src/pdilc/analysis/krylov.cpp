@@ -14,86 +14,42 @@
 
 namespace pdilc {
 
-TopEigen lanczos_top(const std::function<void(const double*, double*)>& op, std::size_t n,
-                     std::vector<double> x0, double tol, int max_apps, int basis, int keep) {
-  TopEigen out;
-  const int k = std::max(3, std::min<int>(basis, static_cast<int>(n)));
-  keep = std::max(1, std::min(keep, k - 2));
-  Eigen::MatrixXd V(n, k + 1);
-  Eigen::MatrixXd Hm = Eigen::MatrixXd::Zero(k, k);
-  Eigen::Map<Eigen::VectorXd> x(x0.data(), n);
-  V.col(0) = x / x.norm();
-  Eigen::VectorXd w(n), h(k), h2(k);
-  int start = 0;  // first basis vector whose image is not yet projected
-  for (;;) {
-    double beta = 0.0;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
-    int j = start;
-    for (; j < k; ++j) {
-      op(V.col(j).data(), w.data());
-      ++out.applications;
-      // Classical Gram-Schmidt against the whole basis, repeated when the first pass cancelled
-      // most of w (the DGKS criterion, ||w_new|| < ||w_old|| / sqrt(2)).
-      auto Vj = V.leftCols(j + 1);
-      const double before = w.norm();
-      h.head(j + 1).noalias() = Vj.transpose() * w;
-      w.noalias() -= Vj * h.head(j + 1);
-      if (w.norm() < before / std::sqrt(2.0)) {
-        h2.head(j + 1).noalias() = Vj.transpose() * w;
-        w.noalias() -= Vj * h2.head(j + 1);
-        h.head(j + 1) += h2.head(j + 1);
-      }
-      Hm.col(j).head(j + 1) = h.head(j + 1);
-      Hm.row(j).head(j + 1) = h.head(j + 1).transpose();
-      beta = w.norm();
-      es.compute(Hm.topLeftCorner(j + 1, j + 1));
-      const double theta = es.eigenvalues()(j);
-      const double res = beta * std::abs(es.eigenvectors()(j, j));
-      out.theta = theta;
-      out.residual = res;
-      const bool done = res <= tol * std::abs(theta) || beta <= 1e-300;
-      if (done || out.applications >= max_apps) {
-        out.converged = done;
-        out.vector = V.leftCols(j + 1) * es.eigenvectors().col(j);
-        return out;
-      }
-      V.col(j + 1) = w / beta;
-    }
-    // Thick restart: keep the `keep` largest Ritz vectors and the residual direction.
-    const Eigen::MatrixXd S = es.eigenvectors().rightCols(keep);
-    const Eigen::VectorXd th = es.eigenvalues().tail(keep);
-    const Eigen::MatrixXd kept = V.leftCols(k) * S;
-    V.leftCols(keep) = kept;
-    V.col(keep) = V.col(k);
-    Hm.setZero();
-    for (int i = 0; i < keep; ++i) Hm(i, i) = th(i);
-    start = keep;
-  }
-}
-
 namespace {
 
 // G or G^T as Spectra's operator concept.
 struct ArnoldiOp {
   using Scalar = double;
-  LiftedIteration* it;
+  const LinearMap* G;
   bool transpose;
-  Eigen::Index rows() const { return static_cast<Eigen::Index>(it->dim()); }
+  Eigen::Index rows() const { return static_cast<Eigen::Index>(G->dim); }
   Eigen::Index cols() const { return rows(); }
   void perform_op(const double* x, double* y) const {
     if (transpose)
-      it->apply_transpose(x, y);
+      G->apply_transpose(x, y);
     else
-      it->apply(x, y);
+      G->apply(x, y);
   }
 };
 
 }  // namespace
 
+LinearMap as_linear_map(LiftedIteration& it) {
+  LinearMap G;
+  G.dim = it.dim();
+  G.apply = [&it](const double* v, double* out) { it.apply(v, out); };
+  G.apply_transpose = [&it](const double* v, double* out) { it.apply_transpose(v, out); };
+  return G;
+}
+
 double arnoldi_rho(LiftedIteration& it, bool transpose, double tol, int max_applications,
                    int& apps) {
-  ArnoldiOp op{&it, transpose};
-  const auto n = static_cast<Eigen::Index>(it.dim());
+  return arnoldi_rho(as_linear_map(it), transpose, tol, max_applications, apps);
+}
+
+double arnoldi_rho(const LinearMap& G, bool transpose, double tol, int max_applications,
+                   int& apps) {
+  ArnoldiOp op{&G, transpose};
+  const auto n = static_cast<Eigen::Index>(G.dim);
   // A wide basis: the largest eigenvalues of these iteration matrices cluster near the unit
   // circle, and 10 wanted / 100 basis vectors converge several times faster than 3 / 40 (N = 2000,
   // low-pass Q: 730 instead of 3000-9000 applications).
@@ -109,16 +65,20 @@ double arnoldi_rho(LiftedIteration& it, bool transpose, double tol, int max_appl
 }
 
 Eigen::MatrixXd dense_iteration_matrix(LiftedIteration& it) {
-  const std::size_t d = it.dim();
-  Eigen::MatrixXd G(d, d);
+  return dense_iteration_matrix(as_linear_map(it));
+}
+
+Eigen::MatrixXd dense_iteration_matrix(const LinearMap& G) {
+  const std::size_t d = G.dim;
+  Eigen::MatrixXd M(d, d);
   Eigen::VectorXd e = Eigen::VectorXd::Zero(d), col(d);
   for (std::size_t j = 0; j < d; ++j) {
     e(j) = 1.0;
-    it.apply(e.data(), col.data());
-    G.col(j) = col;
+    G.apply(e.data(), col.data());
+    M.col(j) = col;
     e(j) = 0.0;
   }
-  return G;
+  return M;
 }
 
 double dense_rho(const Eigen::MatrixXd& G) {

@@ -10,7 +10,9 @@ namespace pdilc {
 
 LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setup, int axis,
                                  std::size_t samples)
-    : loop_(loop), arch_(setup.architecture) {
+    : loop_(loop),
+      model_(loop, setup.architecture, std::max<std::size_t>(samples, 2)),
+      arch_(setup.architecture) {
   require(setup.controller != ControllerKind::fb,
           "convergence analysis: controller fb has no learning iteration: expected tdilc or pdilc");
   require(axis == 0 || axis == 1, "convergence analysis: axis ", axis, ": expected 0 (x) or 1 (y)");
@@ -23,6 +25,13 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
     require(samples > m_ + 1, "convergence analysis: samples = ", samples,
             ": expected more than lead + 1 = ", m_ + 1);
     N_ = M_ = samples;
+    if (setup.model_law[axis]) {
+      law_ = setup.model_law[axis];
+      require(m_ == 1, "convergence analysis: lead ", m_, ": a model-based law has lead 1");
+      require(law_->model().samples() == samples, "convergence analysis: samples = ", samples,
+              ": the model-based law was built for ", law_->model().samples(),
+              " samples (resolve_model_laws)");
+    }
   } else {
     const std::size_t n = setup.master_ref_positions.size();
     require(samples == n, "convergence analysis: samples = ", samples,
@@ -41,8 +50,7 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
       cell_[k] = static_cast<std::uint32_t>(setup.grid.cell(setup.master_ref_positions[k]));
     crossings_ = setup.master_ref_crossings;
   }
-  zeros_.assign(N_, 0.0);
-  u_.resize(N_), rev_.resize(N_), tmp_.resize(N_), l_.resize(N_), y_.resize(N_);
+  l_.resize(N_), y_.resize(N_);
   w_.resize(M_), eg_.resize(M_);
 }
 
@@ -80,19 +88,20 @@ void LiftedIteration::to_grid_transpose(const double* eg, double* e) const {
   }
 }
 
-void LiftedIteration::closed_loop(const double* l, double* y) {
-  if (arch_ == Architecture::parallel) {
-    simulate_exact(loop_, zeros_.data(), l, N_, y, u_.data());
-  } else {
-    simulate_exact(loop_, l, nullptr, N_, y, u_.data());
-  }
-}
+void LiftedIteration::closed_loop(const double* l, double* y) { model_.apply(l, y); }
 
 void LiftedIteration::closed_loop_transpose(const double* y, double* l) {
-  // P_N is lower-triangular Toeplitz, so P_N^T = J P_N J (J: time reversal).
-  std::reverse_copy(y, y + N_, rev_.begin());
-  closed_loop(rev_.data(), tmp_.data());
-  std::reverse_copy(tmp_.begin(), tmp_.end(), l);
+  model_.apply_transpose(y, l);
+}
+
+void LiftedIteration::filter_transpose(double* w, double* v) const {
+  const std::size_t d = dim();
+  if (pdilc_) w[0] = w[M_ - 1] = 0.0;  // the pinned end nodes (P0^T = P0)
+  if (!q_.is_identity()) q_.apply_transpose(w, M_, w);
+  std::copy(w, w + (d - 1), v);
+  double tail = 0.0;  // E^T folds the held samples into the last element
+  for (std::size_t i = d - 1; i < M_; ++i) tail += w[i];
+  v[d - 1] = tail;
 }
 
 void LiftedIteration::apply(const double* v, double* out) {
@@ -104,6 +113,11 @@ void LiftedIteration::apply(const double* v, double* out) {
     l = l_.data();
   }
   closed_loop(l, y_.data());
+  if (law_) {  // (G v)(i) = w(i) - (L P w)(i)
+    law_->increment(y_.data(), eg_.data());
+    for (std::size_t i = 0; i < d; ++i) out[i] = w_[i] - eg_[i];
+    return;
+  }
   const double* yg = y_.data();  // e_g = -Psi y
   if (pdilc_) {
     to_grid(y_.data(), eg_.data());
@@ -114,8 +128,17 @@ void LiftedIteration::apply(const double* v, double* out) {
 }
 
 void LiftedIteration::apply_transpose(const double* u, double* out) {
-  // G = (R - A Psi P_N Phi) Q E, so G^T = E^T Q^T (R^T u - Phi^T P_N^T Psi^T A^T u).
+  // G = (R - A Psi P_N Phi) Q E, so G^T = E^T Q^T (R^T u - Phi^T P_N^T Psi^T A^T u); with a
+  // model-based law G = R (I - L P_N) Q E and G^T = E^T Q^T (R^T u - P_N^T L^T R^T u).
   const std::size_t d = dim(), m = m_;
+  if (law_) {
+    std::copy(u, u + d, eg_.begin());
+    std::fill(eg_.begin() + d, eg_.end(), 0.0);
+    law_->increment_transpose(eg_.data(), y_.data());
+    closed_loop_transpose(y_.data(), l_.data());
+    for (std::size_t i = 0; i < M_; ++i) w_[i] = eg_[i] - l_[i];
+    return filter_transpose(w_.data(), out);
+  }
   const double a = coeffs_.a, b = coeffs_.b;
   std::fill(eg_.begin(), eg_.end(), 0.0);
   for (std::size_t i = 0; i < d; ++i) {
@@ -130,15 +153,14 @@ void LiftedIteration::apply_transpose(const double* u, double* out) {
     closed_loop_transpose(eg_.data(), w_.data());
   }
   for (std::size_t i = 0; i < M_; ++i) w_[i] = (i < d ? u[i] : 0.0) - w_[i];
-  if (pdilc_) w_[0] = w_[M_ - 1] = 0.0;  // the pinned end nodes (P0^T = P0)
-  if (!q_.is_identity()) q_.apply_transpose(w_.data(), M_, w_.data());
-  std::copy(w_.begin(), w_.begin() + (d - 1), out);
-  double tail = 0.0;  // E^T folds the held samples into the last element
-  for (std::size_t i = d - 1; i < M_; ++i) tail += w_[i];
-  out[d - 1] = tail;
+  filter_transpose(w_.data(), out);
 }
 
 void LiftedIteration::constant_term(const double* e0, double* c) {
+  if (law_) {  // c = R L e0
+    law_->increment(e0, eg_.data());
+    return void(std::copy(eg_.begin(), eg_.begin() + dim(), c));
+  }
   const double* eg = e0;
   if (pdilc_) {
     to_grid(e0, eg_.data());

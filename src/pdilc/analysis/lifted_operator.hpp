@@ -16,6 +16,9 @@
 // with R the restriction to the first M - m points and A the (a, b) stencil: for TDILC with
 // Q = I, m = 1 it is I - aP - bP' (eq. (23)), P the lifted closed loop with rows y(1..N-1),
 // columns u(0..N-2) and p1 = h(1) on its diagonal (eq. (21)).
+// A model-based law (norm-optimal, adjoint; pdilc/learning/model_law.hpp) replaces the stencil
+// by its operator L (m = 1, M = N): (G v)(i) = w(i) - (L P_N w)(i), i = 0 .. N-2, c = R L e0, so
+// G = R (I - L P_N) Q E, with L the law's own implementation (its Riccati passes, its P^T).
 #include <Eigen/Dense>
 #include <complex>
 #include <cstdint>
@@ -57,6 +60,11 @@ class LiftedIteration {
   void to_grid_transpose(const double* eg, double* e) const;  // e = Psi^T eg (M -> N)
   void closed_loop(const double* l, double* y);               // y = P_N l   (N -> N)
   void closed_loop_transpose(const double* y, double* l);     // l = P_N^T y = J P_N J y
+  // v = E^T Q^T P0 w (M -> dim; P0 pins PDILC's end nodes): the adjoint of extend_and_filter.
+  // w is overwritten.
+  void filter_transpose(double* w, double* v) const;
+  // The model-based law of this axis, or null for the PD-type stencil.
+  const ModelLaw* model_law() const { return law_.get(); }
 
   // Cell (table index) each time sample reads (PDILC), and the samples of each cell.
   const std::vector<std::uint32_t>& sample_cells() const { return cell_; }
@@ -66,6 +74,8 @@ class LiftedIteration {
 
  private:
   AxisLoop loop_;
+  LoopModel model_;  // P_N of loop_
+  std::shared_ptr<const ModelLaw> law_;
   Architecture arch_ = Architecture::parallel;
   LearningCoefficients coeffs_;
   QFilter q_;
@@ -74,7 +84,7 @@ class LiftedIteration {
   std::vector<std::uint32_t> cell_;  // PDILC: cell(x_d(k)), k < N
   Crossings crossings_;              // PDILC: Psi
   // Scratch.
-  std::vector<double> zeros_, u_, rev_, tmp_, l_, y_, w_, eg_;
+  std::vector<double> l_, y_, w_, eg_;
 };
 
 }  // namespace pdilc

@@ -5,10 +5,16 @@
 #include <limits>
 #include <utility>
 
+#include "pdilc/base/enum_names.hpp"
 #include "pdilc/base/error.hpp"
 
 namespace pdilc {
 namespace {
+
+constexpr EnumName<ContourEstimator> kEstimatorNames[] = {
+    {ContourEstimator::koren_linear, "linear"},
+    {ContourEstimator::koren_circular, "circular"},
+    {ContourEstimator::yeh_hsu, "vector"}};
 
 double rms_of(const std::vector<double>& v) {
   if (v.empty()) return 0.0;
@@ -36,6 +42,12 @@ inline bool moves(double x0, double y0, double x1, double y1) {
 }
 
 }  // namespace
+
+ContourEstimator parse_contour_estimator(const std::string& text, const std::string& option) {
+  return enum_from_name(kEstimatorNames, text, option);
+}
+
+const char* to_string(ContourEstimator e) { return enum_name(kEstimatorNames, e); }
 
 ContourRms ContourErrors::rms() const {
   return {rms_of(exact), rms_of(koren_linear), rms_of(koren_circular), rms_of(yeh_hsu)};
@@ -205,27 +217,52 @@ double ContourReference::exact_rms(const double* px, const double* py) const {
   return std::sqrt(s / static_cast<double>(size()));
 }
 
+void ContourReference::coupling_gains(ContourEstimator est, const double* ex, const double* ey,
+                                      double* gx, double* gy) const {
+  require((ex == nullptr) == (ey == nullptr),
+          "coupling gains: ex and ey must both be given or both "
+          "be null");
+  require(gx != nullptr && gy != nullptr, "coupling gains: gx, gy = null: expected room for ",
+          size(), " samples");
+  const std::size_t n = size();
+  switch (est) {
+    case ContourEstimator::koren_linear:
+      // Koren, linear contour (eqs. (10)-(11)), theta from the chord of the reference motion.
+      for (std::size_t k = 0; k < n; ++k) gx[k] = -chord_y_[k], gy[k] = chord_x_[k];
+      return;
+    case ContourEstimator::koren_circular:
+      // Koren, circular approximation (eqs. (10), (12)) with 1/R = kappa (no division: kappa = 0
+      // is the linear case): eps = -C_x e_x + C_y e_y, C_x = sin - e_x kappa/2,
+      // C_y = cos + e_y kappa/2, sin and cos of the contour tangent at r(k).
+      for (std::size_t k = 0; k < n; ++k) {
+        const double hx = ex ? 0.5 * ex[k] * kappa_[k] : 0.0;
+        const double hy = ey ? 0.5 * ey[k] * kappa_[k] : 0.0;
+        gx[k] = -(tan_y_[k] - hx);
+        gy[k] = tan_x_[k] + hy;
+      }
+      return;
+    case ContourEstimator::yeh_hsu:
+      // Yeh and Hsu error vector (eqs. (13)-(15)): eps = <e, n>, n = (-t_y, t_x).
+      for (std::size_t k = 0; k < n; ++k) gx[k] = -tan_y_[k], gy[k] = tan_x_[k];
+      return;
+  }
+}
+
 ContourErrors ContourReference::all(const double* px, const double* py) const {
   const std::size_t n = size();
   ContourErrors out;
   out.exact.resize(n);
   exact(px, py, out.exact.data());
-  out.koren_linear.resize(n);
-  out.koren_circular.resize(n);
-  out.yeh_hsu.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double ex = rx_[k] - px[k], ey = ry_[k] - py[k];  // axis errors e = r - p
-    // Koren, linear contour (eqs. (10)-(11)), theta from the chord of the reference motion.
-    out.koren_linear[k] = -chord_y_[k] * ex + chord_x_[k] * ey;
-    // Koren, circular approximation (eqs. (10), (12)) with 1/R = kappa (no division: kappa = 0
-    // is the linear case).
-    const double sin_t = tan_y_[k], cos_t = tan_x_[k];
-    const double cx = sin_t - 0.5 * ex * kappa_[k];
-    const double cy = cos_t + 0.5 * ey * kappa_[k];
-    out.koren_circular[k] = -cx * ex + cy * ey;
-    // Yeh and Hsu error vector (eqs. (13)-(15)): eps = <e, n>, n = (-t_y, t_x).
-    out.yeh_hsu[k] = -sin_t * ex + cos_t * ey;
-  }
+  std::vector<double> ex(n), ey(n), gx(n), gy(n);
+  for (std::size_t k = 0; k < n; ++k) ex[k] = rx_[k] - px[k], ey[k] = ry_[k] - py[k];  // e = r - p
+  const auto estimate = [&](ContourEstimator est, std::vector<double>& eps) {
+    coupling_gains(est, ex.data(), ey.data(), gx.data(), gy.data());
+    eps.resize(n);
+    for (std::size_t k = 0; k < n; ++k) eps[k] = gx[k] * ex[k] + gy[k] * ey[k];
+  };
+  estimate(ContourEstimator::koren_linear, out.koren_linear);
+  estimate(ContourEstimator::koren_circular, out.koren_circular);
+  estimate(ContourEstimator::yeh_hsu, out.yeh_hsu);
   return out;
 }
 

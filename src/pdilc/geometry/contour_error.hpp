@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "pdilc/geometry/contour_shape.hpp"
@@ -22,6 +23,14 @@
 #include "pdilc/geometry/polyline_contour.hpp"
 
 namespace pdilc {
+
+// The estimators of eqs. (10)-(15) as the command line names them (cross-coupled learning's
+// coupling gains): "linear" (Koren, eq. (11)), "circular" (Koren, eq. (12)), "vector" (Yeh and
+// Hsu, eqs. (13)-(15)).
+enum class ContourEstimator { koren_linear, koren_circular, yeh_hsu };
+// Throws pdilc::Error "OPTION TEXT: expected linear, circular or vector".
+ContourEstimator parse_contour_estimator(const std::string& text, const std::string& option);
+const char* to_string(ContourEstimator e);
 
 struct ContourRms {
   double exact = 0, koren_linear = 0, koren_circular = 0, yeh_hsu = 0;  // [µm]
@@ -58,6 +67,14 @@ class ContourReference {
   double exact_rms(const double* px, const double* py) const;
   // Exact error and the three estimators.
   ContourErrors all(const double* px, const double* py) const;
+  // The coupling gains of an estimator at every sample: eps(k) = gx(k) ex(k) + gy(k) ey(k) is
+  // that estimator's contour error for axis errors e = r - p (the gains cross-coupled control
+  // distributes a contour correction with). Koren linear: (-sin theta, cos theta) of the chord
+  // (eq. (11)); Koren circular: (-C_x, C_y) of eq. (12), which depend on the errors themselves;
+  // Yeh and Hsu: the normal n of eq. (14). ex, ey: the axis errors [µm], or both null for the
+  // gains at e = 0 (the reference alone). gx, gy receive size() values each.
+  void coupling_gains(ContourEstimator estimator, const double* ex, const double* ey, double* gx,
+                      double* gy) const;
 
  private:
   void precompute_chords();

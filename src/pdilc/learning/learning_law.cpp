@@ -5,12 +5,16 @@
 namespace pdilc {
 
 void learning_update(const double* l, const double* e, std::size_t n, int lead,
-                     const LearningCoefficients& c, const QFilter& q, double* out) {
+                     const LearningCoefficients& c, const QFilter& q, double* out, const double* e2,
+                     const LearningCoefficients* c2) {
   require(lead >= 1 && static_cast<std::size_t>(lead) < n, "lead = ", lead,
           ": expected 1 <= lead < number of samples (", n, ")");
+  require((e2 == nullptr) == (c2 == nullptr), "learning update: e2 and c2 go together");
   const std::size_t m = static_cast<std::size_t>(lead);
   const std::size_t last = n - 1 - m;
   for (std::size_t i = 0; i <= last; ++i) out[i] = l[i] + c.a * e[i + m] + c.b * e[i + m - 1];
+  if (e2)
+    for (std::size_t i = 0; i <= last; ++i) out[i] += c2->a * e2[i + m] + c2->b * e2[i + m - 1];
   for (std::size_t i = last + 1; i < n; ++i) out[i] = out[last];
   if (!q.is_identity()) q.apply(out, n, out);
 }

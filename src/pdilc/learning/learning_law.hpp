@@ -23,8 +23,11 @@ struct LearningCoefficients {
 
 // One update over M = n grid points: l (current learned signal), e (errors on the same grid),
 // out (next learned signal; may alias neither l nor e). Throws unless 1 <= lead < n.
+// With e2 and c2 (cross-coupled learning's contour term, pdilc/learning/cross_coupled.hpp) the
+// stencil adds c2.a e2(i + m) + c2.b e2(i + m - 1).
 void learning_update(const double* l, const double* e, std::size_t n, int lead,
-                     const LearningCoefficients& c, const QFilter& q, double* out);
+                     const LearningCoefficients& c, const QFilter& q, double* out,
+                     const double* e2 = nullptr, const LearningCoefficients* c2 = nullptr);
 
 // PDILC's update of a position-indexed table: learning_update, then the first and the last
 // node pinned to zero. Under the zero-order-hold lookup their cells hold the rests at both ends

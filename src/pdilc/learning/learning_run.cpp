@@ -46,6 +46,10 @@ bool finite_record(const IterationRecord& r) {
 std::string divergence_cause(const TrialRunner& runner, const LearningSetup& s) {
   std::ostringstream os;
   os.precision(4);
+  if (s.model_law[0])
+    return "likely cause: the model-based law contracts the error of its model (the linear loop); "
+           "the trials differ from it (saturation, friction, noise, or a Q filter that is not "
+           "monotonic with it); run `pdilc analyze` with the same options";
   os << "likely cause:";
   bool any = false;
   for (int a = 0; a < 2; ++a) {

@@ -10,8 +10,10 @@
 namespace pdilc {
 
 namespace {
-constexpr EnumName<ControllerKind> kControllerNames[] = {
-    {ControllerKind::fb, "fb"}, {ControllerKind::tdilc, "tdilc"}, {ControllerKind::pdilc, "pdilc"}};
+constexpr EnumName<ControllerKind> kControllerNames[] = {{ControllerKind::fb, "fb"},
+                                                         {ControllerKind::tdilc, "tdilc"},
+                                                         {ControllerKind::pdilc, "pdilc"},
+                                                         {ControllerKind::ccilc, "ccilc"}};
 }  // namespace
 
 ControllerKind parse_controller(const std::string& name) {
@@ -36,6 +38,21 @@ void LearningSettings::validate() const {
           divergence_factor, ": expected > 1");
   if (gains_x) gains_x->validate("learning gains x");
   if (gains_y) gains_y->validate("learning gains y");
+  law.validate();
+  if (law.model_based()) {
+    require(controller == ControllerKind::tdilc, "--law ", law.to_string(),
+            ": a model-based law is a time-domain law: expected --controller tdilc (not ",
+            to_string(controller), ")");
+    require(lead == 1, "--lead ", lead, ": the ", to_string(law.kind),
+            " law uses the whole loop model (every delay is in it): expected --lead 1");
+  }
+  if (gains_contour) {
+    require(controller == ControllerKind::ccilc,
+            "--learn-contour: only --controller ccilc has "
+            "contour learning gains (not ",
+            to_string(controller), ")");
+    gains_contour->validate("contour learning gains");
+  }
   if (q.kind == QFilterSpec::Kind::forgetting)
     require(q.forgetting > 0.0 && q.forgetting <= 1.0, "--q forget:", q.forgetting,
             ": expected 0 < F <= 1");
@@ -91,7 +108,9 @@ LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr,
   const std::size_t n = tr.size();
   if (s.controller == ControllerKind::fb) return L;
 
-  if (s.controller == ControllerKind::tdilc) {
+  L.law = s.law;
+  L.coupling = s.coupling;
+  if (time_indexed(s.controller)) {
     L.step = stage.ts_s;
     L.grid_points = n;
     s.q.validate(1.0 / stage.ts_s);
@@ -168,7 +187,28 @@ LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr,
            " (eq. (20)): expected finite learning coefficients (smaller gains or a larger step)");
     }
   }
+  if (s.controller == ControllerKind::ccilc) {
+    const PidGains& gx = L.gains[0];
+    const PidGains& gy = L.gains[1];
+    L.contour_gains = s.gains_contour ? *s.gains_contour
+                                      : PidGains{0.5 * (gx.kp + gy.kp), 0.5 * (gx.ki + gy.ki),
+                                                 0.5 * (gx.kd + gy.kd)};
+    L.contour_coeffs = LearningCoefficients::from(L.contour_gains, L.step);
+  }
+  resolve_model_laws(stage, L.grid_points, L);
   return L;
+}
+
+void resolve_model_laws(const Stage& stage, std::size_t samples, LearningSetup& L) {
+  for (auto& m : L.model_law) m.reset();
+  if (!L.law.model_based()) return;
+  for (int a = 0; a < 2; ++a) {
+    AxisModel axis = stage.axis(a);
+    axis.u_limit.reset();
+    axis.friction = Friction{};
+    const AxisLoop loop = AxisLoop::from_axis(axis, stage.ts_s, Stage::axis_name(a));
+    L.model_law[a] = make_model_law(L.law, a, LoopModel(loop, L.architecture, samples));
+  }
 }
 
 std::string LearningSetup::describe() const {
@@ -176,14 +216,24 @@ std::string LearningSetup::describe() const {
   os.precision(6);
   os << to_string(controller);
   if (controller == ControllerKind::fb) return os.str();
-  os << ", " << to_string(architecture) << " architecture, lead m = " << lead
-     << ", Q = " << q.spec().to_string();
+  os << ", " << to_string(architecture) << " architecture";
+  if (model_law[0]) {
+    os << ", Q = " << q.spec().to_string();
+    for (int a = 0; a < 2; ++a)
+      os << "; " << (a == 0 ? "x" : "y") << ": " << model_law[a]->describe();
+    return os.str();
+  }
+  os << ", lead m = " << lead << ", Q = " << q.spec().to_string();
   if (controller == ControllerKind::pdilc)
     os << ", master " << (master == 0 ? "x" : "y") << ", dx = " << step << " µm (" << grid_points
        << " nodes)";
   for (int a = 0; a < 2; ++a)
     os << "; " << (a == 0 ? "x" : "y") << ": Kp " << gains[a].kp << " Ki " << gains[a].ki << " Kd "
        << gains[a].kd << " -> a = " << coeffs[a].a << ", b = " << coeffs[a].b;
+  if (controller == ControllerKind::ccilc)
+    os << "; contour (" << to_string(coupling) << " coupling gains): Kp " << contour_gains.kp
+       << " Ki " << contour_gains.ki << " Kd " << contour_gains.kd << " -> a = " << contour_coeffs.a
+       << ", b = " << contour_coeffs.b;
   return os.str();
 }
 

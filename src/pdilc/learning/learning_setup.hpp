@@ -1,12 +1,15 @@
 #pragma once
 // Learning-controller settings (what the user chooses) and their resolution against a stage and
 // a trajectory (everything an iteration, and the convergence analysis, needs).
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "pdilc/geometry/contour_error.hpp"
 #include "pdilc/geometry/trajectory.hpp"
 #include "pdilc/learning/learning_law.hpp"
+#include "pdilc/learning/model_law.hpp"
 #include "pdilc/learning/q_filter.hpp"
 #include "pdilc/plants/stage.hpp"
 #include "pdilc/sim/architecture.hpp"
@@ -14,9 +17,16 @@
 
 namespace pdilc {
 
-enum class ControllerKind { fb, tdilc, pdilc };
-ControllerKind parse_controller(const std::string& name);  // "fb" | "tdilc" | "pdilc"
+// fb: feedback only; tdilc: time-indexed learning (PD-type law, eq. (20), or a model-based law);
+// pdilc: position-indexed learning (eqs. (16)-(20)); ccilc: time-indexed cross-coupled learning
+// (pdilc/learning/cross_coupled.hpp).
+enum class ControllerKind { fb, tdilc, pdilc, ccilc };
+ControllerKind parse_controller(const std::string& name);  // "fb" | "tdilc" | "pdilc" | "ccilc"
 const char* to_string(ControllerKind c);
+// The learned signal is indexed by time sample (TDILC, CCILC), not by master position.
+inline bool time_indexed(ControllerKind c) {
+  return c == ControllerKind::tdilc || c == ControllerKind::ccilc;
+}
 
 struct LearningSettings {
   ControllerKind controller = ControllerKind::fb;
@@ -31,6 +41,14 @@ struct LearningSettings {
                                 // sample on the reference (every cell gets >= 1 sample)
   int master = 0;               // PDILC master axis: 0 = x (the paper), 1 = y
   std::optional<PidGains> gains_x, gains_y;  // learning gains; default: the stage's [axis.learning]
+  // TDILC's learning law: pd (eq. (20)) or a model-based reference law (norm-optimal, adjoint),
+  // which uses the stage's linear loop as its model and needs lead 1.
+  LawSpec law;
+  // CCILC: the contour learning gains (a_c, b_c of eq. (C3) by eq. (20) with h = Ts; default:
+  // the mean of the two axes' learning gains) and the estimator whose coupling gains form and
+  // distribute the contour error (eqs. (C1)-(C2)).
+  std::optional<PidGains> gains_contour;
+  ContourEstimator coupling = ContourEstimator::koren_circular;
   double divergence_factor = 1e6;  // stop when an RMS error exceeds this x its feedback-only value
   void validate() const;           // throws naming the option
 };
@@ -45,8 +63,18 @@ struct LearningSetup {
   PidGains gains[2];               // learning gains per axis (0 = x, 1 = y)
   LearningCoefficients coeffs[2];  // a, b of eq. (20) per axis
   QFilter q;                       // designed for the learning grid's sampling rate
-  double step = 0.0;               // Ts [s] (TDILC) or Δx [µm] (PDILC)
-  std::size_t grid_points = 0;     // N samples (TDILC) or M nodes (PDILC)
+  double step = 0.0;               // Ts [s] (TDILC, CCILC) or Δx [µm] (PDILC)
+  std::size_t grid_points = 0;     // N samples (TDILC, CCILC) or M nodes (PDILC)
+
+  // TDILC with a model-based law: the law of each axis on its loop model (the stage's linear
+  // loop under its feedback gains; a setup for other feedback gains needs resolve_model_laws).
+  LawSpec law;
+  std::shared_ptr<const ModelLaw> model_law[2];
+
+  // CCILC only.
+  PidGains contour_gains;
+  LearningCoefficients contour_coeffs;  // a_c, b_c of eq. (C3)
+  ContourEstimator coupling = ContourEstimator::koren_circular;
 
   // PDILC only.
   int master = 0;
@@ -64,5 +92,10 @@ struct LearningSetup {
 // PDILC a master that reverses, or crawls while the slave still moves (naming the time span).
 LearningSetup resolve_learning(const Stage& stage, const Trajectory& trajectory,
                                const LearningSettings& settings);
+
+// (Re)builds setup.model_law for `samples` samples on the linear part of the stage's axes (its
+// saturation and friction dropped: the model of a model-based law is linear). Nothing for the
+// PD-type law. Throws for an adjoint step outside (0, 2/||P||^2), naming the axis and the bound.
+void resolve_model_laws(const Stage& stage, std::size_t samples, LearningSetup& setup);
 
 }  // namespace pdilc

@@ -32,6 +32,11 @@ class LearningLaw {
   // (aliases neither).
   virtual void update(int axis, const double* l, const double* e, std::size_t n,
                       double* next) const = 0;
+  // Both axes from one trial: l[a] the table applied, e[a] its errors, next[a] sized like l[a].
+  // A law that couples the axes (cross-coupled ILC) overrides it; by default each axis learns
+  // alone through update().
+  virtual void update_axes(const Tables& l, const std::array<const double*, 2>& e,
+                           Tables& next) const;
 };
 
 // The PD-type law of eqs. (5), (17)-(20) with the setup's coefficients, lead and Q
@@ -51,8 +56,8 @@ class PdTypeLaw : public LearningLaw {
 };
 
 // The map of one setup on one runner (both copied: cheap, the trajectory is shared). A
-// workspace: it holds per-trial scratch, so use one per thread. A custom law applies to
-// time-indexed (TDILC) setups.
+// workspace: it holds per-trial scratch, so use one per thread. Without `law`, the setup's own:
+// make_learning_law() (learning_laws.hpp). A custom law applies to time-indexed setups.
 class LearningStep {
  public:
   LearningStep(const TrialRunner& runner, const LearningSetup& setup,
@@ -84,7 +89,7 @@ class LearningStep {
   std::vector<double> master_applied_;
   std::vector<std::size_t> master_cells_;
   Crossings slave_crossings_;
-  std::vector<double> err_grid_;
+  std::vector<double> err_grid_[2];
 };
 
 }  // namespace pdilc

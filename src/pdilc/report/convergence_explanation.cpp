@@ -25,7 +25,26 @@ void explain_numbers(std::ostringstream& os, const AxisConvergence& r, const QFi
        << significant(r.lead_diag_min, 4) << ", " << significant(r.lead_diag_max, 4) << "]";
   os << ". ";
   // Asymptotic stability.
-  if (r.rho_method == RhoMethod::structure) {
+  const bool model_law = r.law != "pd";
+  if (model_law) {
+    os << "The " << r.law
+       << " law's operator L looks at the whole trial (not causal), so G is full";
+    if (r.by_construction)
+      os << "; on the loop it was built for, with a scalar Q, G is symmetric with every eigenvalue "
+            "inside the unit circle (h(1) != 0 makes P' invertible): rho = sigma = "
+         << significant(r.spectral_radius, 10)
+         << (r.spectral_radius >= 1.0 - 1e-12
+                 ? " (1 to rounding: the slowest directions, where |H| is smallest, contract by "
+                   "1 - O(sigma_min(P)^2); a strict contraction that double precision does not "
+                   "resolve)"
+                 : "")
+         << ", so the error decreases at every trial (monotonic by construction). ";
+    else
+      os << ". ";
+  }
+  if (model_law && r.by_construction) {
+    // The structure said it all.
+  } else if (r.rho_method == RhoMethod::structure) {
     os << "G is lower-triangular, so its eigenvalues are its diagonal, "
        << (pd ? "q (1 - a d_i) with d_i the lead diagonal at node i" : "q (1 - a h(m) - b h(m-1))")
        << ": rho = " << significant(r.spectral_radius, 8);
@@ -62,7 +81,7 @@ void explain_numbers(std::ostringstream& os, const AxisConvergence& r, const QFi
        << "travel per sample): their table values are never applied, so each contributes an "
        << "eigenvalue q to G. ";
   // Monotonic convergence.
-  if (r.norm2_applications > 0 || r.norm2 > 0.0) {
+  if ((r.norm2_applications > 0 || r.norm2 > 0.0) && !(model_law && r.by_construction)) {
     os << "sigma = ||G||_2 = " << significant(r.norm2, 8);
     if (r.monotonic)
       os << " < 1: ||v_j - v_inf|| shrinks at every trial (monotonic convergence in l2). ";
@@ -181,6 +200,13 @@ std::string explain_axis(const AxisConvergence& r, const AxisLoop& loop,
   }
   explain_numbers(os, r, setup.q);
   if (r.asymptotically_stable && r.monotonic) return os.str();
+  if (r.law != "pd") {
+    os << "What could change: "
+       << (setup.law.kind == LawKind::norm_optimal ? "a larger weight w" : "a smaller step gamma")
+       << " slows the learning where the model and the plant differ; a forgetting factor or a "
+          "low-pass Q of unit DC gain bounds what is learned.";
+    return os.str();
+  }
   const std::vector<std::string> can =
       remedy_clauses(r, find_remedies(r, loop, setup), loop.coeffs.cs > 0.0);
   if (!can.empty()) {

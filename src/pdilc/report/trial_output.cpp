@@ -55,6 +55,13 @@ nlohmann::json run_to_json(const Stage& stage, const Trajectory& tr, const Learn
   j["trajectory_description"] = tr.description;
   j["controller"] = to_string(setup.controller);
   j["setup"] = setup.describe();
+  if (time_indexed(setup.controller)) j["law"] = setup.law.to_string();
+  if (setup.controller == ControllerKind::ccilc)
+    j["coupling"] = {{"estimator", to_string(setup.coupling)},
+                     {"contour_gains",
+                      {{"kp", setup.contour_gains.kp},
+                       {"ki", setup.contour_gains.ki},
+                       {"kd", setup.contour_gains.kd}}}};
   j["status"] = run.status == RunStatus::completed ? "completed" : "diverged";
   if (!run.message.empty()) j["message"] = run.message;
   nlohmann::json its = nlohmann::json::array();
@@ -127,18 +134,18 @@ void write_run_outputs(const std::string& out_dir, const Stage& stage, const Tra
     const std::string axis = Stage::axis_name(a);
     std::vector<double> index;
     std::string index_name;
-    if (setup.controller == ControllerKind::tdilc) {
+    if (time_indexed(setup.controller)) {
       index = tr.t;
       index_name = "t";
     } else {
       for (std::size_t i = 0; i < setup.grid.nodes; ++i) index.push_back(setup.grid.node(i));
       index_name = std::string("master_") + Stage::axis_name(setup.master);
     }
-    write_csv(dir + "/learned_" + axis + ".csv", {index_name, "learned"}, {&index, &run.learned[a]},
-              what + "\nlearned signal of axis " + axis + " applied in the last trial; index " +
-                  (setup.controller == ControllerKind::tdilc
-                       ? "t [s]"
-                       : "master position [µm], zero-order hold per cell"));
+    write_csv(
+        dir + "/learned_" + axis + ".csv", {index_name, "learned"}, {&index, &run.learned[a]},
+        what + "\nlearned signal of axis " + axis + " applied in the last trial; index " +
+            (time_indexed(setup.controller) ? "t [s]"
+                                            : "master position [µm], zero-order hold per cell"));
   }
   out.commit();
 }

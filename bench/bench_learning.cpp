@@ -19,13 +19,15 @@ Trajectory triangle_6000(const Stage& st) {
   return make_triangle(st.ts_s, s);
 }
 
-void learning_iterations(benchmark::State& state, ControllerKind kind, bool contour) {
+void learning_iterations(benchmark::State& state, ControllerKind kind, bool contour,
+                         const std::string& law = "pd") {
   const Stage& st = builtin_paper_stage();
   const Trajectory tr = triangle_6000(st);
   const TrialRunner runner(st, tr, Integrator::exact);
   LearningSettings ls;
   ls.controller = kind;
   ls.iterations = 200;
+  ls.law = LawSpec::parse(law);
   const LearningSetup setup = resolve_learning(st, tr, ls);
   RunOptions ro;
   ro.contour_each_iteration = contour;
@@ -52,6 +54,17 @@ void BM_PdilcIteration(benchmark::State& s) {
 }
 void BM_PdilcIterationWithContour(benchmark::State& s) {
   learning_iterations(s, ControllerKind::pdilc, true);
+}
+
+// The reference laws and cross-coupled ILC in the same trials (docs/learning.md).
+void BM_NormOptimalIteration(benchmark::State& s) {
+  learning_iterations(s, ControllerKind::tdilc, false, "norm-optimal:0.001");
+}
+void BM_AdjointIteration(benchmark::State& s) {
+  learning_iterations(s, ControllerKind::tdilc, false, "adjoint:17,13");
+}
+void BM_CcilcIteration(benchmark::State& s) {
+  learning_iterations(s, ControllerKind::ccilc, false);
 }
 
 // The exact contour RMS of one trial of the 6000-sample paper triangle: the feedback-only trial
@@ -90,6 +103,9 @@ BENCHMARK(BM_TdilcIteration)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TdilcIterationWithContour)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PdilcIteration)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PdilcIterationWithContour)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NormOptimalIteration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AdjointIteration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CcilcIteration)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ContourOfTrial)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Reproduce)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -4,6 +4,7 @@
 // header can also be included alone as <pdilc/LAYER/name.hpp>.
 #include "pdilc/analysis/converged_prediction.hpp"
 #include "pdilc/analysis/convergence.hpp"
+#include "pdilc/analysis/coupled_convergence.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/version.hpp"
 #include "pdilc/export/export_files.hpp"

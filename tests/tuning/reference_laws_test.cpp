@@ -1,0 +1,59 @@
+// The tune report's reference rows: the model-based laws' limit against long learning runs of
+// the same laws, its fixed-point residual on the runner, the JSON, and the bad settings.
+#include "pdilc/tuning/reference_laws.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "pdilc/plants/stage_file.hpp"
+
+using namespace pdilc;
+
+TEST_CASE("reference rows: the limit of the model-based laws is where their learning goes",
+          "[tuning][reference]") {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = make_trajectory("triangle", st.ts_s);
+  const TrialRunner runner(st, tr, Integrator::exact);
+  const QFilterSpec q = QFilterSpec::parse("lowpass:2:1");
+  const std::vector<ReferenceRow> rows = reference_rows(st, runner, Architecture::parallel, q);
+  REQUIRE(rows.size() == 2);
+  for (const ReferenceRow& r : rows) {
+    CAPTURE(r.law, r.note);
+    REQUIRE(r.reached);
+    CHECK(r.map_residual < 1e-8);  // one more trial changes the limit by nothing but rounding
+    CHECK(r.rms_contour > 0.0);
+    CHECK(r.rms_contour < 1.0);  // far below TDILC's 1.17 µm with the same Q
+  }
+  // Brute force: the norm-optimal law's own learning run (it has settled by 400 trials).
+  LearningSettings s;
+  s.controller = ControllerKind::tdilc;
+  s.law = rows[0].spec;
+  s.q = q;
+  s.iterations = 400;
+  const LearningRun run = run_learning(runner, resolve_learning(st, tr, s));
+  REQUIRE(run.status == RunStatus::completed);
+  CHECK(rows[0].rms_contour == Approx(run.final_record().rms_contour).epsilon(5e-3));
+  CHECK(rows[0].rms_x == Approx(run.final_record().rms_x).epsilon(5e-3));
+  CHECK(rows[0].rms_y == Approx(run.final_record().rms_y).epsilon(5e-3));
+
+  const nlohmann::json j = reference_rows_to_json(rows);
+  REQUIRE(j.size() == 2);
+  CHECK(j[0].at("spec") == "norm-optimal:0.001");
+  CHECK(j[1].at("reached") == true);
+  CHECK(j[1].at("rms_contour").is_number());
+  const std::string md = format_reference_rows(rows);
+  CHECK(md.find("| reference: norm-optimal, w = 0.001 | ") != std::string::npos);
+  CHECK(md.find(" | limit; sigma <= 0.7") != std::string::npos);  // measured: 0.7105 (y)
+  CHECK(md.find("| reference: adjoint, gamma = ") != std::string::npos);
+}
+
+TEST_CASE("reference settings bad input", "[tuning][reference]") {
+  ReferenceSettings r;
+  r.weight = 0.0;
+  CHECK_THROWS_WITH(r.validate(),
+                    "reference settings: weight = 0: expected w > 0 [µm^2 per input unit^2]");
+  r = ReferenceSettings{};
+  r.step_fraction = 1.0;
+  CHECK_THROWS_WITH(r.validate(),
+                    "reference settings: step_fraction = 1: expected 0 < fraction < "
+                    "1 (of 2/||P||^2)");
+}

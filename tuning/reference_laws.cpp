@@ -1,0 +1,160 @@
+#include "pdilc/tuning/reference_laws.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "pdilc/analysis/converged_prediction.hpp"
+#include "pdilc/analysis/convergence.hpp"
+#include "pdilc/base/error.hpp"
+
+namespace pdilc {
+namespace {
+
+std::string fixed(double v, int digits) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(digits) << v;
+  return os.str();
+}
+
+AxisLoop linear_loop(const Stage& stage, int a) {
+  AxisModel axis = stage.axis(a);
+  axis.u_limit.reset();
+  axis.friction = Friction{};
+  return AxisLoop::from_axis(axis, stage.ts_s, Stage::axis_name(a));
+}
+
+ReferenceRow limit_row(const Stage& stage, const TrialRunner& runner, const LearningSetup& setup) {
+  ReferenceRow row;
+  row.spec = setup.law;
+  row.law = setup.model_law[0]->describe();
+  if (setup.model_law[1]->describe() != row.law)
+    row.law += "; y: " + setup.model_law[1]->describe();
+  const Trajectory& tr = runner.trajectory();
+  const std::size_t n = tr.size();
+  AnalysisOptions o;
+  o.spectral_radius = false;  // sigma < 1 (or the structure) certifies rho < 1 cheaply
+  std::vector<double> l[2];
+  for (int a = 0; a < 2; ++a) {
+    const AxisLoop loop = linear_loop(stage, a);
+    AxisConvergence c = analyze_axis(loop, setup, a, n, o);
+    row.sigma[a] = c.norm2;
+    if (!c.monotonic) {  // sigma >= 1 can still converge: ask rho (Arnoldi on G and G^T)
+      AnalysisOptions full;
+      c = analyze_axis(loop, setup, a, n, full);
+      if (!c.asymptotically_stable) {
+        row.note = std::string("not reached: axis ") + Stage::axis_name(a) +
+                   " rho = " + fixed(c.spectral_radius, 6) + " (" + to_string(c.rho_method) +
+                   "), sigma = " + fixed(c.norm2, 6);
+        return row;
+      }
+    }
+    const ConvergedPrediction p = predict_converged(loop, setup, a, a == 0 ? tr.x : tr.y);
+    if (!p.solved) {
+      std::ostringstream os;
+      os << "not reached: axis " << Stage::axis_name(a) << " limit not resolved (relative residual "
+         << std::setprecision(3) << p.residual
+         << "; with Q = I the limit is perfect tracking by the loop's unstable inverse)";
+      row.note = os.str();
+      return row;
+    }
+    l[a] = p.learned_time;
+  }
+  // The trial applying the limit, on the scenario's runner, and one more update from it.
+  TrialTrace trace;
+  runner.run(l[0].data(), l[1].data(), setup.architecture, trace, ContourMode::rms);
+  row.rms_x = trace.rms_x;
+  row.rms_y = trace.rms_y;
+  row.rms_contour = trace.rms_contour;
+  double num = 0.0, den = 0.0;
+  std::vector<double> next(n);
+  for (int a = 0; a < 2; ++a) {
+    const AxisTrace& at = a == 0 ? trace.x : trace.y;
+    model_learning_update(l[a].data(), at.seen_e().data(), n, *setup.model_law[a], setup.q,
+                          next.data());
+    for (std::size_t k = 0; k < n; ++k) {
+      num += (next[k] - l[a][k]) * (next[k] - l[a][k]);
+      den += l[a][k] * l[a][k];
+    }
+  }
+  row.map_residual = den > 0.0 ? std::sqrt(num / den) : 0.0;
+  row.reached = std::isfinite(row.rms_contour);
+  if (!row.reached) row.note = "not reached: the trial applying the limit is not finite";
+  return row;
+}
+
+}  // namespace
+
+void ReferenceSettings::validate() const {
+  require(std::isfinite(weight) && weight > 0.0, "reference settings: weight = ", weight,
+          ": expected w > 0 [µm^2 per input unit^2]");
+  require(std::isfinite(step_fraction) && step_fraction > 0.0 && step_fraction < 1.0,
+          "reference settings: step_fraction = ", step_fraction,
+          ": expected 0 < fraction < 1 (of 2/||P||^2)");
+}
+
+std::vector<ReferenceRow> reference_rows(const Stage& stage, const TrialRunner& runner,
+                                         Architecture arch, const QFilterSpec& q,
+                                         const ReferenceSettings& rs) {
+  rs.validate();
+  const Trajectory& tr = runner.trajectory();
+  LearningSettings s;
+  s.controller = ControllerKind::tdilc;
+  s.architecture = arch;
+  s.q = q;
+  std::vector<ReferenceRow> rows;
+  s.law.kind = LawKind::norm_optimal;
+  s.law.value[0] = s.law.value[1] = rs.weight;
+  rows.push_back(limit_row(stage, runner, resolve_learning(stage, tr, s)));
+  // The adjoint step from each axis' own bound 2/||P_N||^2.
+  s.law.kind = LawKind::adjoint;
+  for (int a = 0; a < 2; ++a) {
+    const LoopModel model(linear_loop(stage, a), arch, tr.size());
+    const double norm = lifted_loop_norm(model).norm;
+    s.law.value[a] = rs.step_fraction * 2.0 / (norm * norm);
+  }
+  rows.push_back(limit_row(stage, runner, resolve_learning(stage, tr, s)));
+  return rows;
+}
+
+std::string format_reference_rows(const std::vector<ReferenceRow>& rows) {
+  std::ostringstream os;
+  for (const ReferenceRow& r : rows) {
+    os << "| reference: " << r.law << " | ";
+    const double sigma = std::max(r.sigma[0], r.sigma[1]);
+    if (r.reached)
+      os << fixed(r.rms_x, 4) << " | " << fixed(r.rms_y, 4) << " | " << fixed(r.rms_contour, 4)
+         << " | limit; "
+         << (sigma < 1.0 ? "sigma <= " + fixed(sigma, 6) + " per trial"
+                         : "rho < 1, sigma = " + fixed(sigma, 6) + " (not monotonic)")
+         << " |\n";
+    else
+      os << "- | - | - | " << r.note << " |\n";
+  }
+  return os.str();
+}
+
+nlohmann::json reference_rows_to_json(const std::vector<ReferenceRow>& rows) {
+  nlohmann::json j = nlohmann::json::array();
+  const auto fin = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  for (const ReferenceRow& r : rows) {
+    nlohmann::json e{{"law", r.law},
+                     {"spec", r.spec.to_string()},
+                     {"reached", r.reached},
+                     {"sigma", {fin(r.sigma[0]), fin(r.sigma[1])}}};
+    if (r.reached) {
+      e["rms_x"] = fin(r.rms_x);
+      e["rms_y"] = fin(r.rms_y);
+      e["rms_contour"] = fin(r.rms_contour);
+      e["map_residual"] = fin(r.map_residual);
+    } else {
+      e["rms_contour"] = nullptr;
+      e["note"] = r.note;
+    }
+    j.push_back(e);
+  }
+  return j;
+}
+
+}  // namespace pdilc

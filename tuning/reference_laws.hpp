@@ -1,0 +1,52 @@
+#pragma once
+// The tune report's reference rows: how far a tuned PD-type law is from what the stage model
+// permits. The two model-based laws (norm-optimal and adjoint ILC, pdilc/learning/model_law.hpp)
+// run with the tuned point's architecture and Q filter, and each is reported at its learning
+// limit: the fixed point l_inf = map(l_inf) of its trial-to-trial map, per axis by eq. (24)
+// (predict_converged, the analysis' own solution of v_inf = (I - G)^{-1} c), then one trial on the
+// scenario's runner that applies l_inf. It is the limit only where learning reaches it: each
+// axis' iteration must contract (sigma < 1, or by construction), else the row says "not reached".
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pdilc/learning/learning_run.hpp"
+
+namespace pdilc {
+
+struct ReferenceSettings {
+  // norm-optimal weight w [µm^2 per input unit^2]: with |H| ~ 0.25 on the paper's stage a trial
+  // removes all but w / (|H|^2 + w) ~ 2 % of the error at mid frequencies: near-inverse learning.
+  double weight = 1e-3;
+  // adjoint step as a fraction of 2/||P||^2 (0 < fraction < 1): 0.5 is gamma = 1/||P||^2, the
+  // step that removes the error at the frequency of ||P|| in one trial.
+  double step_fraction = 0.5;
+  void validate() const;  // throws naming the field
+};
+
+struct ReferenceRow {
+  std::string law;       // "norm-optimal, w = 0.001" (the spec as described per axis)
+  LawSpec spec;          // the law as run (gamma per axis for the adjoint)
+  bool reached = false;  // the limit exists, learning reaches it, and the solve met 1e-10
+  std::string note;      // why not reached (empty when reached)
+  double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;  // the trial applying l_inf [µm]
+  // ||map(l_inf) - l_inf|| / ||l_inf|| on the scenario's own runner (its integrator): how much
+  // one more trial would still change the limit (0 to rounding on the exact path).
+  double map_residual = 0.0;
+  double sigma[2] = {0.0, 0.0};  // each axis' induced 2-norm of the iteration
+};
+
+// The rows for one scenario: norm-optimal and adjoint, with `architecture` and `q` (the tuned
+// point's). `runner` runs the scenario's trials (its integrator, its measurement model: the
+// limit is computed on the linear model, the trial applying it on the runner). Bad settings throw.
+std::vector<ReferenceRow> reference_rows(const Stage& stage, const TrialRunner& runner,
+                                         Architecture architecture, const QFilterSpec& q,
+                                         const ReferenceSettings& settings = {});
+
+// Markdown table rows (law | RMS x | RMS y | contour RMS | how: "limit; sigma <= S per trial",
+// the contraction bound that says how fast learning gets there, or why not reached), and JSON
+// [{"law":…, "spec":…, "reached":…, "rms_x":…, "rms_y":…, "rms_contour":… or null, …}].
+std::string format_reference_rows(const std::vector<ReferenceRow>& rows);
+nlohmann::json reference_rows_to_json(const std::vector<ReferenceRow>& rows);
+
+}  // namespace pdilc

@@ -61,23 +61,27 @@ ReferenceRow limit_row(const Stage& stage, const TrialRunner& runner, const Lear
     }
     l[a] = p.learned_time;
   }
-  // The trial applying the limit, on the scenario's runner, and one more update from it.
+  // The trial applying the limit on the scenario's runner, and the next tables from it: one
+  // application of the learning map these laws run (LearningStep, ModelBasedLaw).
+  LearningStep step(runner, setup);
+  const Tables limit{std::move(l[0]), std::move(l[1])};
+  Tables next;
   TrialTrace trace;
-  runner.run(l[0].data(), l[1].data(), setup.architecture, trace, ContourMode::rms);
+  try {
+    step.apply(limit, next, trace, ContourMode::rms);
+  } catch (const Error& e) {
+    row.note = std::string("not reached: the trial applying the limit failed: ") + e.what();
+    return row;
+  }
   row.rms_x = trace.rms_x;
   row.rms_y = trace.rms_y;
   row.rms_contour = trace.rms_contour;
   double num = 0.0, den = 0.0;
-  std::vector<double> next(n);
-  for (int a = 0; a < 2; ++a) {
-    const AxisTrace& at = a == 0 ? trace.x : trace.y;
-    model_learning_update(l[a].data(), at.seen_e().data(), n, *setup.model_law[a], setup.q,
-                          next.data());
+  for (int a = 0; a < 2; ++a)
     for (std::size_t k = 0; k < n; ++k) {
-      num += (next[k] - l[a][k]) * (next[k] - l[a][k]);
-      den += l[a][k] * l[a][k];
+      num += (next[a][k] - limit[a][k]) * (next[a][k] - limit[a][k]);
+      den += limit[a][k] * limit[a][k];
     }
-  }
   row.map_residual = den > 0.0 ? std::sqrt(num / den) : 0.0;
   row.reached = std::isfinite(row.rms_contour);
   if (!row.reached) row.note = "not reached: the trial applying the limit is not finite";

@@ -119,6 +119,13 @@ TEST_CASE("CCILC bad input", "[learning][ccilc][cli]") {
   const auto r3 = test::run_cli("simulate --controller ccilc --learn-contour 0.1,x,0");
   CHECK(r3.status == 1);
   CHECK(r3.err == "pdilc: --learn-contour 0.1,x,0: \"x\" is not a number (expected KP,KI,KD)\n");
+  // A contour gain whose eq. (20) coefficients overflow (Kd / Ts).
+  const auto r4 = test::run_cli("simulate --controller ccilc --learn-contour 0,0,1e306");
+  CHECK(r4.status == 1);
+  CHECK(r4.err ==
+        "pdilc: --learn-contour kp = 0, ki = 0, kd = 1e+306 with the learning step h = 0.001 s "
+        "(Ts) give a_c = inf, b_c = -inf (eq. (20)): expected finite learning coefficients "
+        "(smaller gains)\n");
 }
 
 TEST_CASE("CCILC's coupling measurably reduces the contour error", "[learning][ccilc]") {

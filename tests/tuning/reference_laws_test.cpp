@@ -21,19 +21,28 @@ TEST_CASE("reference rows: the limit of the model-based laws is where their lear
     REQUIRE(r.reached);
     CHECK(r.map_residual < 1e-8);  // one more trial changes the limit by nothing but rounding
     CHECK(r.rms_contour > 0.0);
-    CHECK(r.rms_contour < 1.0);  // far below TDILC's 1.17 µm with the same Q
+    CHECK(r.rms_contour < 1.0);
   }
-  // Brute force: the norm-optimal law's own learning run (it has settled by 400 trials).
-  LearningSettings s;
-  s.controller = ControllerKind::tdilc;
-  s.law = rows[0].spec;
-  s.q = q;
-  s.iterations = 400;
-  const LearningRun run = run_learning(runner, resolve_learning(st, tr, s));
-  REQUIRE(run.status == RunStatus::completed);
-  CHECK(rows[0].rms_contour == Approx(run.final_record().rms_contour).epsilon(5e-3));
-  CHECK(rows[0].rms_x == Approx(run.final_record().rms_x).epsilon(5e-3));
-  CHECK(rows[0].rms_y == Approx(run.final_record().rms_y).epsilon(5e-3));
+  // Brute force: each law's own learning run (sigma <= 0.94 per trial: settled by 600 trials,
+  // 0.94^600 ~ 1e-16).
+  for (const ReferenceRow& r : rows) {
+    CAPTURE(r.law);
+    LearningSettings s;
+    s.controller = ControllerKind::tdilc;
+    s.law = r.spec;
+    s.q = q;
+    s.iterations = 600;
+    RunOptions ro;
+    ro.contour_each_iteration = false;
+    ro.keep_first_trial = false;
+    const LearningRun run = run_learning(runner, resolve_learning(st, tr, s), ro);
+    REQUIRE(run.status == RunStatus::completed);
+    CHECK(r.rms_contour == Approx(run.final_record().rms_contour).epsilon(1e-6));
+    CHECK(r.rms_x == Approx(run.final_record().rms_x).epsilon(1e-6));
+    CHECK(r.rms_y == Approx(run.final_record().rms_y).epsilon(1e-6));
+  }
+  // Far below TDILC with Table 1's learning gains and the same Q (1.17 µm, docs/learning.md).
+  CHECK(rows[0].rms_contour < rows[1].rms_contour);
 
   const nlohmann::json j = reference_rows_to_json(rows);
   REQUIRE(j.size() == 2);

@@ -194,6 +194,13 @@ LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr,
                                       : PidGains{0.5 * (gx.kp + gy.kp), 0.5 * (gx.ki + gy.ki),
                                                  0.5 * (gx.kd + gy.kd)};
     L.contour_coeffs = LearningCoefficients::from(L.contour_gains, L.step);
+    const PidGains& g = L.contour_gains;
+    require(std::isfinite(L.contour_coeffs.a) && std::isfinite(L.contour_coeffs.b),
+            s.gains_contour ? "--learn-contour" : "the contour learning gains (the axes' mean)",
+            " kp = ", g.kp, ", ki = ", g.ki, ", kd = ", g.kd,
+            " with the learning step h = ", L.step, " s (Ts) give a_c = ", L.contour_coeffs.a,
+            ", b_c = ", L.contour_coeffs.b,
+            " (eq. (20)): expected finite learning coefficients (smaller gains)");
   }
   resolve_model_laws(stage, L.grid_points, L);
   return L;

@@ -122,6 +122,13 @@ std::vector<ReferenceRow> reference_rows(const Stage& stage, const TrialRunner& 
   return rows;
 }
 
+std::vector<ReferenceRow> tune_reference_rows(const TuneRequest& request, const TuneOutcome& o,
+                                              const ReferenceSettings& rs) {
+  const Stage& tuned = o.config.stage;
+  const TrialRunner runner(tuned, request.trajectory, Integrator::exact);
+  return reference_rows(tuned, runner, o.config.learning.architecture, o.config.learning.q, rs);
+}
+
 std::string format_reference_rows(const std::vector<ReferenceRow>& rows) {
   std::ostringstream os;
   for (const ReferenceRow& r : rows) {

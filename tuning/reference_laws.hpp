@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pdilc/learning/learning_run.hpp"
+#include "pdilc/tuning/tune.hpp"
 
 namespace pdilc {
 
@@ -42,6 +43,15 @@ struct ReferenceRow {
 std::vector<ReferenceRow> reference_rows(const Stage& stage, const TrialRunner& runner,
                                          Architecture architecture, const QFilterSpec& q,
                                          const ReferenceSettings& settings = {});
+
+// The rows of a finished tune, for its report: the tuned point's stage (its feedback gains define
+// the loop model), architecture and Q filter (Hz in time: PDILC's Q is designed at the nominal
+// master speed) on the request's trajectory, exact path (as the tuner runs). Call it after
+// run_tune and append format_reference_rows() below the "paper" and "tuned" rows of
+// format_tune_table(), reference_rows_to_json() as the JSON key "references".
+std::vector<ReferenceRow> tune_reference_rows(const TuneRequest& request,
+                                              const TuneOutcome& outcome,
+                                              const ReferenceSettings& settings = {});
 
 // Markdown table rows (law | RMS x | RMS y | contour RMS | how: "limit; sigma <= S per trial",
 // the contraction bound that says how fast learning gets there, or why not reached), and JSON

@@ -55,6 +55,33 @@ TEST_CASE("reference rows: the limit of the model-based laws is where their lear
   CHECK(md.find("| reference: adjoint, gamma = ") != std::string::npos);
 }
 
+TEST_CASE("a tune's reference rows are those of its tuned point", "[tuning][reference]") {
+  // A tuned point by hand: other feedback gains, serial, another Q (the rows follow all three).
+  TuneRequest req;
+  req.stage = builtin_paper_stage();
+  req.trajectory = make_trajectory("triangle", req.stage.ts_s);
+  TuneOutcome o;
+  o.config.stage = req.stage;
+  o.config.stage.x.feedback = {3.0, 2.0, 0.5};
+  o.config.learning.architecture = Architecture::serial;
+  o.config.learning.q = QFilterSpec::parse("lowpass:2:2");
+  const std::vector<ReferenceRow> got = tune_reference_rows(req, o);
+  const TrialRunner runner(o.config.stage, req.trajectory, Integrator::exact);
+  const std::vector<ReferenceRow> want = reference_rows(
+      o.config.stage, runner, Architecture::serial, QFilterSpec::parse("lowpass:2:2"));
+  const std::vector<ReferenceRow> paper =
+      reference_rows(req.stage, TrialRunner(req.stage, req.trajectory, Integrator::exact),
+                     Architecture::parallel, QFilterSpec::parse("lowpass:2:1"));
+  REQUIRE(got.size() == 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    CAPTURE(want[i].law);
+    CHECK(got[i].reached == want[i].reached);
+    CHECK(got[i].rms_contour == want[i].rms_contour);
+    CHECK(got[i].law == want[i].law);
+    CHECK(got[i].rms_contour != paper[i].rms_contour);  // not the paper's scenario
+  }
+}
+
 TEST_CASE("reference settings bad input", "[tuning][reference]") {
   ReferenceSettings r;
   r.weight = 0.0;

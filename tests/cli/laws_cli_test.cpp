@@ -87,9 +87,15 @@ TEST_CASE("the reference laws' and CCILC's bad inputs", "[cli][norm-optimal][adj
   CHECK(bad("analyze --law norm-optimal:-1") ==
         "pdilc: --law norm-optimal: the weight w of axis x is -1: expected w > 0 (the weight of "
         "the change of the learned signal)\n");
-  CHECK(bad("simulate --controller tdilc --law adjoint:-3") ==
-        "pdilc: --law adjoint: the step gamma of axis x is -3: expected 0 < gamma < "
-        "2/||P||^2\n");
+  // Outside (0, 2/||P||^2) on either side: the message states the bound.
+  const std::string neg = bad("simulate --controller tdilc --law adjoint:-3");
+  CHECK(
+      neg.rfind("pdilc: adjoint step gamma = -3 for axis x: expected 0 < gamma < 2/||P||^2 = 34.6",
+                0) == 0);
+  CHECK(neg.find("(||P||_2 = 0.2404") != std::string::npos);
+  CHECK(bad("analyze --law adjoint:10,0")
+            .find("adjoint step gamma = 0 for axis y: expected 0 < "
+                  "gamma < 2/||P||^2 = 27.26") != std::string::npos);
   // Above the bound: the message states it (||P||_2 of the built-in triangle's x loop).
   const std::string e = bad("simulate --controller tdilc --law adjoint:40");
   CHECK(e.rfind("pdilc: adjoint step gamma = 40 for axis x: expected 0 < gamma < 2/||P||^2 = 34.6",

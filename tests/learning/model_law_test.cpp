@@ -170,8 +170,12 @@ TEST_CASE("model-based law bad input", "[learning][norm-optimal][adjoint]") {
   CHECK(msg("norm-optimal:1,-2") ==
         "--law norm-optimal: the weight w of axis y is -2: expected w > 0 (the weight of the "
         "change of the learned signal)");
-  CHECK(msg("adjoint:0") ==
-        "--law adjoint: the step gamma of axis x is 0: expected 0 < gamma < 2/||P||^2");
+  CHECK(msg("adjoint:nan") ==
+        "--law adjoint: the step gamma of axis x is nan: expected a finite step, 0 < gamma < "
+        "2/||P||^2");
+  CHECK(msg("adjoint:1,inf") ==
+        "--law adjoint: the step gamma of axis y is inf: expected a finite step, 0 < gamma < "
+        "2/||P||^2");
   CHECK(msg("norm-optimal") == "--law norm-optimal: expected norm-optimal:W or norm-optimal:WX,WY");
   CHECK(msg("adjoint:x") ==
         "--law adjoint:x: \"x\" is not a number (expected adjoint:GAMMA or adjoint:GX,GY)");
@@ -193,6 +197,19 @@ TEST_CASE("model-based law bad input", "[learning][norm-optimal][adjoint]") {
     CHECK(m.rfind("adjoint step gamma = ", 0) == 0);
     CHECK(m.find(" for axis x: expected 0 < gamma < 2/||P||^2 = ") != std::string::npos);
     CHECK(m.find("(||P||_2 = ") != std::string::npos);
+  }
+  // A step <= 0 is refused by the same check, with the bound.
+  for (double g : {0.0, -3.0}) {
+    big.value[0] = g;
+    try {
+      make_model_law(big, 0, model);
+      FAIL("no error");
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      CHECK(m.rfind("adjoint step gamma = " + std::string(g == 0.0 ? "0" : "-3") +
+                        " for axis x: expected 0 < gamma < 2/||P||^2 = ",
+                    0) == 0);
+    }
   }
   big.value[0] = 0.99 * bound;
   CHECK_NOTHROW(make_model_law(big, 0, model));

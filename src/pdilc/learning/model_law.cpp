@@ -61,12 +61,15 @@ std::string LawSpec::to_string() const {
 
 void LawSpec::validate() const {
   if (kind == LawKind::pd) return;
+  // The adjoint step's range (0, 2/||P||^2) needs the loop model: make_model_law checks it and
+  // states the bound, for a step <= 0 too; here only that it is a number.
+  const bool adjoint = kind == LawKind::adjoint;
   for (int a = 0; a < 2; ++a)
-    require(std::isfinite(value[a]) && value[a] > 0.0, "--law ", pdilc::to_string(kind), ": the ",
-            what_value(kind), " of axis ", Stage::axis_name(a), " is ", value[a],
-            kind == LawKind::norm_optimal
-                ? ": expected w > 0 (the weight of the change of the learned signal)"
-                : ": expected 0 < gamma < 2/||P||^2");
+    require(std::isfinite(value[a]) && (adjoint || value[a] > 0.0), "--law ",
+            pdilc::to_string(kind), ": the ", what_value(kind), " of axis ", Stage::axis_name(a),
+            " is ", value[a],
+            adjoint ? ": expected a finite step, 0 < gamma < 2/||P||^2"
+                    : ": expected w > 0 (the weight of the change of the learned signal)");
 }
 
 std::shared_ptr<const ModelLaw> make_model_law(const LawSpec& spec, int axis,

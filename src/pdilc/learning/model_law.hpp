@@ -30,11 +30,12 @@ struct LawSpec {
   // both are dimensionless.
   double value[2] = {0.0, 0.0};
   // "pd" | "norm-optimal:W[,WY]" | "adjoint:GAMMA[,GAMMA_Y]" (one value: both axes); throws
-  // naming the option on bad text, a weight <= 0 or a step <= 0.
+  // naming the option on bad text, a weight <= 0 or a step that is not finite (the step's range
+  // needs the model: make_model_law).
   static LawSpec parse(const std::string& text);
   std::string to_string() const;  // inverse of parse
   bool model_based() const { return kind != LawKind::pd; }
-  void validate() const;  // w > 0, gamma > 0 (gamma's upper bound needs the model: make_model_law)
+  void validate() const;  // w > 0, gamma finite (its range needs the model: make_model_law)
 };
 
 // The learning operator L of one axis' model-based law. Immutable, thread-safe.

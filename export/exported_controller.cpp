@@ -83,6 +83,11 @@ ExportedController make_exported_controller(const TunedConfig& c, MachineUnits u
   x.master = c.learning.master;
   x.table_size = c.feedforward[0].size();
   const bool pd = x.position_indexed();
+  // The exported controllers look a position table up by the master's position alone.
+  require(!pd || c.rest_before + c.rest_after == 0,
+          "export: a PDILC table with its rests learned in time (learning.ends = \"time\", ",
+          c.rest_before, " + ", c.rest_after,
+          " time-indexed entries) cannot be exported yet: tune with --ends pinned");
   const int s = x.architecture == Architecture::parallel ? 0 : -1;  // exponent of f in l's scale
   if (pd) {
     x.grid_um = c.grid;

@@ -26,10 +26,12 @@ TrialTrace run_tuned_trial(const TunedConfig& c, const Trajectory& tr) {
   // PDILC, as run_learning applies the tables: the master's at its reference (known before the
   // trial), the slave's at the master's measured position at each sample.
   const int m = c.learning.master;
+  require(c.rest_before + c.rest_after < n, "tuned config: the time-indexed rests (", c.rest_before,
+          " + ", c.rest_after, " samples) do not fit the trajectory ", tr.name, " of ", n,
+          " samples");
   std::vector<double> master_l(n);
-  lookup_position_table(c.grid, c.feedforward[m].data(), (m == 0 ? tr.x : tr.y).data(), n,
-                        master_l.data());
-  runner.run_position(m, master_l.data(), c.grid, c.feedforward[1 - m].data(), arch, trace);
+  lookup_position_table(c.table_view(m, n), (m == 0 ? tr.x : tr.y).data(), n, master_l.data());
+  runner.run_position(m, master_l.data(), c.table_view(1 - m, n), arch, trace);
   return trace;
 }
 

@@ -8,6 +8,7 @@
 #include "pdilc/analysis/converged_prediction.hpp"
 #include "pdilc/analysis/convergence.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/learning/learning_limit.hpp"
 
 namespace pdilc {
 namespace {
@@ -35,7 +36,6 @@ ReferenceRow limit_row(const Stage& stage, const TrialRunner& runner, const Lear
   const std::size_t n = tr.size();
   AnalysisOptions o;
   o.spectral_radius = false;  // sigma < 1 (or the structure) certifies rho < 1 cheaply
-  std::vector<double> l[2];
   for (int a = 0; a < 2; ++a) {
     const AxisLoop loop = linear_loop(stage, a);
     AxisConvergence c = analyze_axis(loop, setup, a, n, o);
@@ -50,39 +50,24 @@ ReferenceRow limit_row(const Stage& stage, const TrialRunner& runner, const Lear
         return row;
       }
     }
-    const ConvergedPrediction p = predict_converged(loop, setup, a, a == 0 ? tr.x : tr.y);
-    if (!p.solved) {
-      std::ostringstream os;
-      os << "not reached: axis " << Stage::axis_name(a) << " limit not resolved (relative residual "
-         << std::setprecision(3) << p.residual
-         << "; with Q = I the limit is perfect tracking by the loop's unstable inverse)";
-      row.note = os.str();
-      return row;
-    }
-    l[a] = p.learned_time;
   }
-  // The trial applying the limit on the scenario's runner, and the next tables from it: one
-  // application of the learning map these laws run (LearningStep, ModelBasedLaw).
-  LearningStep step(runner, setup);
-  const Tables limit{std::move(l[0]), std::move(l[1])};
-  Tables next;
-  TrialTrace trace;
-  try {
-    step.apply(limit, next, trace, ContourMode::rms);
-  } catch (const Error& e) {
-    row.note = std::string("not reached: the trial applying the limit failed: ") + e.what();
+  // The learning limit of the map these laws run (LearningStep, ModelBasedLaw), noise-free.
+  Stage quiet = stage;
+  for (int a = 0; a < 2; ++a) quiet.axis(a).measurement = Measurement{};
+  LearningStep step(TrialRunner(quiet, tr, Integrator::exact), setup);
+  LimitOptions lo;
+  lo.tolerance = 1e-10;
+  lo.max_trial_maps = 2000;
+  const LearningLimit lim = converged_limit(step, lo);
+  if (!lim.solved) {
+    row.note = "not reached: the limit was not found (" + lim.message +
+               "; with Q = I the limit is perfect tracking by the loop's unstable inverse)";
     return row;
   }
-  row.rms_x = trace.rms_x;
-  row.rms_y = trace.rms_y;
-  row.rms_contour = trace.rms_contour;
-  double num = 0.0, den = 0.0;
-  for (int a = 0; a < 2; ++a)
-    for (std::size_t k = 0; k < n; ++k) {
-      num += (next[a][k] - limit[a][k]) * (next[a][k] - limit[a][k]);
-      den += limit[a][k] * limit[a][k];
-    }
-  row.map_residual = den > 0.0 ? std::sqrt(num / den) : 0.0;
+  row.rms_x = lim.rms_x;
+  row.rms_y = lim.rms_y;
+  row.rms_contour = lim.rms_contour;
+  row.map_residual = lim.residual;
   row.reached = std::isfinite(row.rms_contour);
   if (!row.reached) row.note = "not reached: the trial applying the limit is not finite";
   return row;

@@ -51,8 +51,13 @@ void TunedConfig::validate() const {
   if (learning.controller == ControllerKind::pdilc) {
     require(std::isfinite(grid.dx) && grid.dx > 0.0, "tuned config: feedforward.dx_um = ", grid.dx,
             ": expected > 0");
-    require(grid.nodes == feedforward[0].size(), "tuned config: feedforward.nodes = ", grid.nodes,
-            " but the tables have ", feedforward[0].size(), " entries");
+    require(grid.nodes + rest_before + rest_after == feedforward[0].size(),
+            "tuned config: feedforward.nodes = ", grid.nodes, " with rest_before = ", rest_before,
+            " and rest_after = ", rest_after, " but the tables have ", feedforward[0].size(),
+            " entries");
+    require(learning.ends == PdilcEnds::time || rest_before + rest_after == 0,
+            "tuned config: learning.ends = pinned has no time-indexed rests, but rest_before = ",
+            rest_before, ", rest_after = ", rest_after);
   }
   for (double v : {rms_x, rms_y, rms_contour, baseline_rms_contour})
     require(std::isfinite(v) && v >= 0.0, "tuned config: result: an RMS value is ", v,
@@ -81,6 +86,7 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
       .integer("lead", L.lead)
       .integer("iterations", L.iterations)
       .text("master", L.master == 0 ? "x" : "y");
+  if (L.controller == ControllerKind::pdilc) w.text("ends", to_string(L.ends));
   if (L.dx_um) w.number("dx_um", *L.dx_um);
   w.table("result")
       .number("rms_x", c.rms_x)
@@ -98,7 +104,9 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
     w.text("index", "master_position")
         .number("x0_um", c.grid.x0)
         .number("dx_um", c.grid.dx)
-        .integer("nodes", static_cast<long long>(c.grid.nodes));
+        .integer("nodes", static_cast<long long>(c.grid.nodes))
+        .integer("rest_before", static_cast<long long>(c.rest_before))
+        .integer("rest_after", static_cast<long long>(c.rest_after));
   else
     w.text("index", "time")
         .number("ts_s", c.stage.ts_s)
@@ -132,7 +140,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   c.trajectory_description = sc.string_or("description", "");
   c.integrator = sc.string_or("integrator", "exact");
   const TomlTable l = root.table("learning");
-  l.allow_only({"controller", "architecture", "q", "lead", "iterations", "master", "dx_um"});
+  l.allow_only(
+      {"controller", "architecture", "q", "lead", "iterations", "master", "ends", "dx_um"});
   try {
     c.learning.controller = parse_controller(l.string_or("controller", ""));
     c.learning.architecture = parse_architecture(l.string_or("architecture", "parallel"));
@@ -145,6 +154,10 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   const std::string m = l.string_or("master", "x");
   if (m != "x" && m != "y") l.fail_at("master", "expected \"x\" or \"y\"");
   c.learning.master = m == "x" ? 0 : 1;
+  // Configs written before the rests were learned in time have no `ends`: they were pinned.
+  const std::string ends = l.string_or("ends", "pinned");
+  if (ends != "time" && ends != "pinned") l.fail_at("ends", "expected \"time\" or \"pinned\"");
+  c.learning.ends = parse_pdilc_ends(ends);
   c.learning.dx_um = l.optional_number("dx_um");
   const TomlTable r = root.table("result");
   r.allow_only({"rms_x", "rms_y", "rms_contour", "baseline_rms_contour", "certificate"});
@@ -161,7 +174,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   }
   c.stage = stage_from_table(root.table("stage"));
   const TomlTable ff = root.table("feedforward");
-  ff.allow_only({"index", "x0_um", "dx_um", "nodes", "ts_s", "samples", "x", "y"});
+  ff.allow_only({"index", "x0_um", "dx_um", "nodes", "rest_before", "rest_after", "ts_s", "samples",
+                 "x", "y"});
   const std::string index = ff.string_or("index", "");
   const bool pd = c.learning.controller == ControllerKind::pdilc;
   if (index != (pd ? "master_position" : "time"))
@@ -185,7 +199,9 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
     c.grid.dx = ff.number("dx_um");
     if (!(c.grid.dx > 0.0)) ff.fail_at("dx_um", "expected a position sampling distance > 0 [µm]");
     const long nodes = ff.integer<long>("nodes", 2, kMaxGridNodes);
-    require_length("nodes", nodes);
+    c.rest_before = ff.integer_or<std::size_t>("rest_before", 0, kMaxTrialSamples, 0);
+    c.rest_after = ff.integer_or<std::size_t>("rest_after", 0, kMaxTrialSamples, 0);
+    require_length("nodes", nodes + static_cast<long>(c.rest_before + c.rest_after));
     c.grid.nodes = static_cast<std::size_t>(nodes);
     if (c.learning.dx_um && std::abs(*c.learning.dx_um - c.grid.dx) > 1e-12 * c.grid.dx)
       ff.fail_at("dx_um", "the table's grid step differs from learning.dx_um = " +
@@ -203,6 +219,12 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
     fail(name, ": ", e.what());
   }
   return c;
+}
+
+PositionTable TunedConfig::table_view(int axis, std::size_t samples) const {
+  PositionTable v{&grid, feedforward[axis].data(), rest_before, PositionTable::kNever};
+  if (rest_after > 0) v.k_end = samples - rest_after;
+  return v;
 }
 
 TunedConfig load_tuned_config(const std::string& path) {
@@ -226,7 +248,10 @@ TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr,
   c.learning.gains_y.reset();
   if (setup.controller == ControllerKind::pdilc) {
     c.learning.dx_um = setup.grid.dx;
+    c.learning.ends = setup.ends;
     c.grid = setup.grid;
+    c.rest_before = setup.rest_before;
+    c.rest_after = setup.rest_after;
   }
   for (int a = 0; a < 2; ++a) c.feedforward[a] = run.learned[a];
   const auto& f = run.final_record();

@@ -20,7 +20,7 @@ struct AxisCertificate {
 
 struct TunedConfig {
   static constexpr const char* kKind = "pdilc-tuned-config";
-  static constexpr int kVersion = 1;
+  static constexpr int kVersion = 1;  // learning.ends and the rests: absent = pinned, none
 
   std::string created;                  // UTC time stamp
   std::string trajectory = "triangle";  // built-in name or CSV path the config was tuned on
@@ -31,8 +31,14 @@ struct TunedConfig {
   // Learned feedforward applied in the tuned run's last iteration [input units, or µm of
   // reference offset for the serial architecture]: TDILC time-indexed from t = 0 at stage.ts_s;
   // PDILC indexed by the nodes of `grid`, zero-order hold per cell.
+  // PDILC with its rests learned in time (learning.ends = time): the first rest_before entries
+  // act at samples 0 .. rest_before - 1, the next grid.nodes are the position cells, the last
+  // rest_after act at the trajectory's last rest_after samples (PositionTable).
   std::vector<double> feedforward[2];
   PositionGrid grid;  // PDILC only
+  std::size_t rest_before = 0, rest_after = 0;
+  // The tables as the trial looks them up, for a trajectory of `samples` samples.
+  PositionTable table_view(int axis, std::size_t samples) const;
   // Outcomes of the tuned run on the scenario [µm].
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;
   double baseline_rms_contour = 0.0;  // the paper's gains on the same scenario and budget

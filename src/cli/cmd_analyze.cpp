@@ -108,7 +108,8 @@ int run_analyze(const AnalyzeOptions& o) {
   if (s.controller == ControllerKind::pdilc)
     notes.push_back(
         std::string("PDILC: the slave's lookup and crossings use the measured master at run time; "
-                    "the analysis linearises them at the master reference (docs/convergence.md)"));
+                    "rho, sigma and the frequency bound linearise them at the master reference, "
+                    "the learning limit does not (docs/convergence.md)"));
 
   // CCILC: the joint iteration of both axes (the per-axis rows are its coupling-free part).
   std::optional<CoupledConvergence> coupled;
@@ -120,12 +121,25 @@ int run_analyze(const AnalyzeOptions& o) {
         "evaluated for it (`pdilc simulate` runs it)");
   }
 
-  // eq. (24) where the iteration converges.
-  std::optional<ConvergedPrediction> pred[2];
-  if (!o.samples && !ccilc)
-    for (int a = 0; a < 2; ++a)
-      if (rep.axes[a].asymptotically_stable)
-        pred[a] = predict_converged(a == 0 ? lx : ly, setup, a, a == 0 ? tr.x : tr.y);
+  // eq. (24): the learning limit where the iteration converges (a setup with rho >= 1 has a
+  // fixed point learning never reaches: not computed, reported as not reached).
+  std::optional<ConvergedPrediction> pred;
+  const double rho = reachability_rho(rep);
+  if (!o.samples && !ccilc && rep.asymptotically_stable()) {
+    Stage quiet = stage;  // the limit is of the noise-free iteration
+    for (int a = 0; a < 2; ++a) quiet.axis(a).measurement = Measurement{};
+    pred = predict_converged(TrialRunner(quiet, tr, Integrator::exact), setup, &rep);
+  }
+  const auto limit_line = [&]() -> std::string {
+    if (o.samples) return "not evaluated (--samples)";
+    if (ccilc) return "not evaluated for CCILC (`pdilc simulate` runs it)";
+    if (!pred) {
+      LearningLimit none;
+      none.rho = rho;
+      return none.summary();
+    }
+    return pred->limit.summary();
+  };
 
   if (o.json) {
     nlohmann::json j;
@@ -161,10 +175,10 @@ int run_analyze(const AnalyzeOptions& o) {
       ax["asymptotically_stable"] = r.asymptotically_stable;
       ax["monotonic"] = r.monotonic;
       ax["explanation"] = r.explanation;
-      if (pred[a])
-        ax["predicted"] = {{"rms_error0_um", finite(pred[a]->rms_error0)},
-                           {"rms_error_um", finite(pred[a]->rms_error)},
-                           {"solved", pred[a]->solved}};
+      if (pred && pred->limit.reached())
+        ax["predicted"] = {{"rms_error0_um", finite(pred->axes[a].rms_error0)},
+                           {"rms_error_um", finite(pred->axes[a].rms_error)},
+                           {"solved", pred->solved()}};
       else
         ax["predicted"] = nullptr;
       j["axes"][Stage::axis_name(a)] = ax;
@@ -191,14 +205,29 @@ int run_analyze(const AnalyzeOptions& o) {
           {"monotonic", c.monotonic},
           {"explanation", c.explanation}};
     }
+    nlohmann::json lim;
+    const bool reached = pred && pred->limit.reached();
+    lim["reached"] = reached;
+    lim["rho"] = finite(rho);
+    const auto value = [&](double v) { return reached ? finite(v) : nlohmann::json(nullptr); };
+    lim["rms_x"] = value(pred ? pred->limit.rms_x : 0.0);
+    lim["rms_y"] = value(pred ? pred->limit.rms_y : 0.0);
+    lim["rms_contour"] = value(pred ? pred->limit.rms_contour : 0.0);
+    lim["residual"] = pred ? finite(pred->limit.residual) : nlohmann::json(nullptr);
+    lim["trial_maps"] = pred ? pred->limit.trial_maps : 0;
+    lim["method"] = pred ? to_string(pred->limit.method) : "none";
+    lim["summary"] = limit_line();
+    j["limit"] = lim;
     j["notes"] = notes;
     std::cout << j.dump(2) << "\n";
     return 0;
   }
   std::cout << "stage " << stage.name << ", trajectory " << analysed.name << "\n" << rep.summary();
   if (coupled) std::cout << "\n" << coupled->summary() << "\n\n" << coupled->explanation << "\n";
-  for (int a = 0; a < 2; ++a)
-    if (pred[a]) std::cout << "\n" << Stage::axis_name(a) << ": " << pred[a]->summary() << "\n";
+  std::cout << "\nlearning limit: " << limit_line() << "\n";
+  if (pred && pred->limit.reached())
+    for (int a = 0; a < 2; ++a)
+      std::cout << Stage::axis_name(a) << ": " << pred->summary(a) << "\n";
   for (const auto& n : notes) std::cout << "\nnote: " << n << "\n";
   return 0;
 }

@@ -100,6 +100,10 @@ void LearningOptions::add_to(CLI::App* app, const std::string& default_controlle
       "--dx", dx_um,
       "PDILC position sampling distance Δx [µm] (default: the master's largest travel per sample)");
   app->add_option("--master", master, "PDILC master axis: x | y")->capture_default_str();
+  app->add_option("--ends", ends,
+                  "PDILC's rests at the ends: time (learned in time, a hybrid table) | pinned "
+                  "(position table only, end nodes pinned to zero)")
+      ->capture_default_str();
   app->add_option("--learn-x", learn_x,
                   "x learning gains KP,KI,KD (default: the stage's [x.learning])");
   app->add_option("--learn-y", learn_y,
@@ -129,6 +133,7 @@ LearningSettings LearningOptions::settings() const {
   s.dx_um = dx_um;
   require(master == "x" || master == "y", "--master ", master, ": expected x or y");
   s.master = master == "x" ? 0 : 1;
+  s.ends = parse_pdilc_ends(ends);
   if (!learn_x.empty()) s.gains_x = parse_gains(learn_x, "--learn-x");
   if (!learn_y.empty()) s.gains_y = parse_gains(learn_y, "--learn-y");
   s.law = LawSpec::parse(law);

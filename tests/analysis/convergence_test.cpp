@@ -53,11 +53,13 @@ Trajectory short_triangle() {
   return make_triangle(builtin_paper_stage().ts_s, t);
 }
 
-LearningSetup pdilc_setup(const Trajectory& tr, const std::string& q, double dx) {
+LearningSetup pdilc_setup(const Trajectory& tr, const std::string& q, double dx,
+                          PdilcEnds ends = PdilcEnds::time) {
   LearningSettings s;
   s.controller = ControllerKind::pdilc;
   s.q = QFilterSpec::parse(q);
   s.dx_um = dx;
+  s.ends = ends;
   return resolve_learning(builtin_paper_stage(), tr, s);
 }
 
@@ -94,51 +96,82 @@ Eigen::MatrixXd dense_q(const QFilter& q, std::size_t M) {
   return (F.transpose() * FS).middleRows(P, M);
 }
 
-// G = (R - A Psi P Phi) Q E, every factor built explicitly.
+// G = (R - A Psi P Phi) P0 Q E, every factor built explicitly from the setup: the table's
+// parts (TDILC: the N samples; PDILC: a time-indexed rest before the move, the nodes, a rest
+// after it, or the nodes alone with the ends pinned, P0), each with its coefficients and Q.
 Eigen::MatrixXd dense_g(const AxisLoop& loop, const LearningSetup& s, int axis, std::size_t N) {
   const bool pd = s.controller == ControllerKind::pdilc;
-  const std::size_t M = pd ? s.grid.nodes : N, m = static_cast<std::size_t>(s.lead), d = M - m;
+  const std::size_t m = static_cast<std::size_t>(s.lead);
+  struct DensePart {
+    bool position;
+    std::size_t table, n, first, available;
+    LearningCoefficients c;
+    const QFilter* q;
+  };
+  std::vector<DensePart> parts;
+  const std::size_t before = pd ? s.rest_before : 0, after = pd ? s.rest_after : 0;
+  const std::size_t M = pd ? s.grid.nodes : N, T = before + M + after;
+  if (!pd) parts.push_back({false, 0, N, 0, N, s.coeffs[axis], &s.q});
+  if (before > 0)
+    parts.push_back(
+        {false, 0, before, 0, std::min(N, before + m), s.time_coeffs[axis], &s.q_before});
+  if (pd) parts.push_back({true, before, M, 0, M, s.coeffs[axis], &s.q});
+  if (after > 0)
+    parts.push_back({false, before + M, after, N - after, after, s.time_coeffs[axis], &s.q_after});
   const std::vector<double> h = impulse(loop, s.architecture, N);
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(N, N);
   for (std::size_t k = 0; k < N; ++k)
     for (std::size_t j = 0; j < k; ++j) P(k, j) = h[k - j];
-  Eigen::MatrixXd X;  // Psi P Phi (M x M)
-  if (!pd) {
-    X = P;
-  } else {
-    Eigen::SparseMatrix<double> Phi(N, M), Psi(M, N);
-    std::vector<Eigen::Triplet<double>> tp, ts;
-    for (std::size_t k = 0; k < N; ++k)
-      tp.emplace_back(k, s.grid.cell(s.master_ref_positions[k]), 1.0);
-    const Crossings& c = s.master_ref_crossings;
-    for (std::size_t i = 0; i < M; ++i) {
-      ts.emplace_back(i, c.k_lo[i], 1.0 - c.w[i]);
-      ts.emplace_back(i, c.k_hi[i], c.w[i]);
+  // Phi (N x T): the entry each sample applies, written out; Psi: the errors of every part.
+  Eigen::MatrixXd Phi = Eigen::MatrixXd::Zero(N, T);
+  for (std::size_t k = 0; k < N; ++k) {
+    std::size_t t = k;
+    if (pd)
+      t = k < before                    ? k
+          : k >= N - after && after > 0 ? before + M + (k - (N - after))
+                                        : before + s.grid.cell(s.master_ref_positions[k]);
+    Phi(k, t) = 1.0;
+  }
+  std::size_t rows = 0;
+  for (const auto& p : parts) rows += p.available;
+  Eigen::MatrixXd Psi = Eigen::MatrixXd::Zero(rows, N);
+  std::vector<std::size_t> eg_off;
+  std::size_t r0 = 0;
+  for (const auto& p : parts) {
+    eg_off.push_back(r0);
+    for (std::size_t i = 0; i < p.available; ++i) {
+      if (p.position) {
+        const Crossings& c = s.master_ref_crossings;
+        Psi(r0 + i, c.k_lo[i]) += 1.0 - c.w[i];
+        Psi(r0 + i, c.k_hi[i]) += c.w[i];
+      } else {
+        Psi(r0 + i, p.first + i) = 1.0;
+      }
     }
-    Phi.setFromTriplets(tp.begin(), tp.end());
-    Psi.setFromTriplets(ts.begin(), ts.end());
-    const Eigen::MatrixXd PsiP = Psi * P;
-    X = PsiP * Phi;
+    r0 += p.available;
   }
-  const double a = s.coeffs[axis].a, b = s.coeffs[axis].b;
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(d, M);  // R - A X
-  for (std::size_t i = 0; i < d; ++i) {
-    T.row(i) = -a * X.row(i + m) - b * X.row(i + m - 1);
-    T(i, i) += 1.0;
+  const Eigen::MatrixXd X = Psi * P * Phi;
+  std::size_t d = 0;
+  for (const auto& p : parts) d += std::min(p.n, p.available - m);
+  Eigen::MatrixXd RA = Eigen::MatrixXd::Zero(d, T), QE = Eigen::MatrixXd::Zero(T, d);
+  std::size_t v0 = 0;
+  for (std::size_t pi = 0; pi < parts.size(); ++pi) {
+    const DensePart& p = parts[pi];
+    const std::size_t u = std::min(p.n, p.available - m);
+    for (std::size_t i = 0; i < u; ++i) {
+      RA.row(v0 + i) = -p.c.a * X.row(eg_off[pi] + i + m) - p.c.b * X.row(eg_off[pi] + i + m - 1);
+      RA(v0 + i, p.table + i) += 1.0;
+    }
+    const Eigen::MatrixXd Q = dense_q(*p.q, p.n);
+    for (std::size_t i = 0; i < p.n; ++i)  // E: the entries beyond u hold the last updated one
+      QE.block(p.table, v0 + std::min(i, u - 1), p.n, 1) += Q.col(i);
+    if (p.position && s.ends == PdilcEnds::pinned) {  // P0: the pinned end nodes
+      QE.row(p.table).setZero();
+      QE.row(p.table + p.n - 1).setZero();
+    }
+    v0 += u;
   }
-  if (pd) {  // T P0: position_learning_update pins the first and the last node to zero
-    T.col(0).setZero();
-    T.col(M - 1).setZero();
-  }
-  if (s.q.is_scalar()) {  // (R - A X) q E: fold the held columns, no dense product needed
-    Eigen::MatrixXd G = T.leftCols(d);
-    for (std::size_t i = d; i < M; ++i) G.col(d - 1) += T.col(i);
-    return s.q.scalar() * G;
-  }
-  Eigen::MatrixXd QE = Eigen::MatrixXd::Zero(M, d);
-  const Eigen::MatrixXd Q = dense_q(s.q, M);
-  for (std::size_t i = 0; i < M; ++i) QE.col(std::min(i, d - 1)) += Q.col(i);
-  return T * QE;
+  return RA * QE;
 }
 
 Eigen::MatrixXd operator_matrix(LiftedIteration& it, bool transpose) {
@@ -319,27 +352,46 @@ TEST_CASE("The serial architecture against dense matrices", "[convergence][dense
 TEST_CASE("PDILC on a grid that differs from the samples against dense matrices",
           "[convergence][dense]") {
   const Trajectory tr = short_triangle();
-  const LearningSetup s = pdilc_setup(tr, "none", 0.3);  // 0.3 µm cells, 0.2 µm per sample
-  REQUIRE(s.grid_points != tr.size());
-  for (int axis : {0, 1}) {
-    const AxisLoop loop = paper_loop(axis);
-    const AxisConvergence r = analyze_axis(loop, s, axis, tr.size(), tight());
-    const Eigen::MatrixXd G = check_against_dense(loop, s, axis, tr.size(), r);
-    // Zero-order hold in position + crossing sampling + strictly proper loop: lower-triangular.
-    REQUIRE(strict_upper_max(G) <= 1e-15 * max_abs(G));
-    REQUIRE(r.rho_method == RhoMethod::structure);
-    REQUIRE(r.spectral_radius == Approx(G.diagonal().cwiseAbs().maxCoeff()).epsilon(1e-12));
-    // The pinned first node (position_learning_update): column 0 of G is zero.
-    REQUIRE(G.col(0).cwiseAbs().maxCoeff() == 0.0);
-    // The lead diagonal of Psi P Phi: G_ii = 1 - a d_i for the nodes that learn (i >= 1).
-    const double a = s.coeffs[axis].a;
-    const Eigen::VectorXd dd =
-        (Eigen::VectorXd::Ones(G.rows() - 1) - G.diagonal().tail(G.rows() - 1)) / a;
-    REQUIRE(dd.minCoeff() >= r.lead_diag_min - 1e-9 * std::abs(r.lead_diag_min));
-    REQUIRE(dd.maxCoeff() <= r.lead_diag_max + 1e-9 * std::abs(r.lead_diag_max));
-    REQUIRE(r.position_domain);
-    REQUIRE(!r.freq_exact);  // 1.5 samples per grid step: the LTI equivalent is approximate
+  for (PdilcEnds ends : {PdilcEnds::time, PdilcEnds::pinned}) {
+    // 0.3 µm cells, 0.2 µm per sample
+    const LearningSetup s = pdilc_setup(tr, "none", 0.3, ends);
+    REQUIRE(s.grid_points != tr.size());
+    if (ends == PdilcEnds::time) {
+      // The rests: 0.2 s at each end of this triangle, each with the sample the master's
+      // reference leaves its start (before) or reaches its end (after): 201 samples.
+      CHECK(s.rest_before == 201);
+      CHECK(s.rest_after == 201);
+    }
+    for (int axis : {0, 1}) {
+      INFO(to_string(ends) << ", axis " << axis);
+      const AxisLoop loop = paper_loop(axis);
+      const AxisConvergence r = analyze_axis(loop, s, axis, tr.size(), tight());
+      const Eigen::MatrixXd G = check_against_dense(loop, s, axis, tr.size(), r);
+      // Zero-order hold in position + crossing sampling + strictly proper loop, and the rests in
+      // time before and after: lower-triangular.
+      REQUIRE(strict_upper_max(G) <= 1e-15 * max_abs(G));
+      REQUIRE(r.rho_method == RhoMethod::structure);
+      REQUIRE(r.spectral_radius == Approx(G.diagonal().cwiseAbs().maxCoeff()).epsilon(1e-12));
+      const std::size_t first_node = ends == PdilcEnds::pinned ? 0 : s.rest_before;
+      if (ends == PdilcEnds::pinned)  // the pinned first node: column 0 of G is zero
+        REQUIRE(G.col(0).cwiseAbs().maxCoeff() == 0.0);
+      // The lead diagonal of Psi P Phi: G_ii = 1 - a d_i for the nodes that learn.
+      const double a = s.coeffs[axis].a;
+      const std::size_t from = first_node + (ends == PdilcEnds::pinned ? 1 : 0);
+      const std::size_t count = s.grid_points - 1 - (ends == PdilcEnds::pinned ? 1 : 0);
+      const Eigen::VectorXd dd =
+          (Eigen::VectorXd::Ones(count) - G.diagonal().segment(from, count)) / a;
+      REQUIRE(dd.minCoeff() >= r.lead_diag_min - 1e-9 * std::abs(r.lead_diag_min));
+      REQUIRE(dd.maxCoeff() <= r.lead_diag_max + 1e-9 * std::abs(r.lead_diag_max));
+      REQUIRE(r.position_domain);
+      REQUIRE(!r.freq_exact);  // 1.5 samples per grid step: the LTI equivalent is approximate
+    }
   }
+  // With a low-pass Q per part (nodes at the grid's rate, rests at 1/Ts): G against dense.
+  const LearningSetup s = pdilc_setup(tr, "lowpass:2:20", 0.3);
+  const AxisLoop loop = paper_loop(1);
+  const AxisConvergence r = analyze_axis(loop, s, 1, tr.size(), tight());
+  check_against_dense(loop, s, 1, tr.size(), r);
 }
 
 TEST_CASE("PDILC with dx equal to the travel per sample has an exact LTI equivalent",
@@ -403,81 +455,111 @@ TEST_CASE("eq. (24): TDILC converges to the predicted error and learned signal",
   // Paper stage, Table 1 gains, Q = forget:0.9. Why it converges: G = 0.9 (I - aP - bP') is a
   // Toeplitz section with sigma <= 0.9 sup|1 - LH| ~ 0.91 < 1 (and rho = 0.9 |1 - a p1| ~ 0.90),
   // so ||v_j - v_inf|| shrinks by >= 9% per trial: 500 trials reach rounding.
+  const Stage& st = builtin_paper_stage();
   const Trajectory tr = short_triangle();
   const std::size_t N = tr.size();
-  const LearningSetup s = tdilc_setup("forget:0.9");
+  LearningSettings ls;
+  ls.controller = ControllerKind::tdilc;
+  ls.q = QFilterSpec::parse("forget:0.9");
+  const LearningSetup s = resolve_learning(st, tr, ls);
+  const AxisLoop lx = paper_loop(0), ly = paper_loop(1);
+  const ConvergenceReport rep = analyze_convergence(lx, ly, s, N);
+  REQUIRE(rep.asymptotically_stable());
+  REQUIRE(rep.monotonic());
+  const ConvergedPrediction p = predict_converged(TrialRunner(st, tr, Integrator::exact), s, &rep);
+  REQUIRE(p.solved());
+  REQUIRE(p.limit.reached());
   for (int axis : {0, 1}) {
-    const AxisLoop loop = paper_loop(axis);
+    const AxisLoop& loop = axis == 0 ? lx : ly;
     const std::vector<double>& ref = axis == 0 ? tr.x : tr.y;
-    const AxisConvergence r = analyze_axis(loop, s, axis, N);
-    REQUIRE(r.asymptotically_stable);
-    REQUIRE(r.monotonic);
-    REQUIRE(r.norm2 < 0.92);
-    const ConvergedPrediction p = predict_converged(loop, s, axis, ref);
-    REQUIRE(p.solved);
+    const AxisPrediction& pa = p.axes[axis];
+    REQUIRE(rep.axes[axis].norm2 < 0.92);
     // The learning law itself, trial after trial.
     std::vector<double> l(N, 0.0), next(N), y(N), u(N), e(N);
     for (int j = 0; j <= 500; ++j) {
       simulate_exact(loop, ref.data(), j == 0 ? nullptr : l.data(), N, y.data(), u.data());
       for (std::size_t k = 0; k < N; ++k) e[k] = ref[k] - y[k];
       if (j == 0)
-        for (std::size_t k = 0; k < N; ++k) REQUIRE(e[k] == Approx(p.error0[k]).margin(1e-12));
+        for (std::size_t k = 0; k < N; ++k) REQUIRE(e[k] == Approx(pa.error0[k]).margin(1e-12));
       if (j == 500) break;
       learning_update(l.data(), e.data(), N, s.lead, s.coeffs[axis], s.q, next.data());
       l.swap(next);
     }
     double de = 0.0, dl = 0.0, emax = 0.0, lmax = 0.0;
     for (std::size_t k = 0; k < N; ++k) {
-      de = std::max(de, std::abs(e[k] - p.error[k]));
-      dl = std::max(dl, std::abs(l[k] - p.learned[k]));
-      emax = std::max(emax, std::abs(p.error0[k]));
-      lmax = std::max(lmax, std::abs(p.learned[k]));
+      de = std::max(de, std::abs(e[k] - pa.error[k]));
+      dl = std::max(dl, std::abs(l[k] - p.limit.learned[axis][k]));
+      emax = std::max(emax, std::abs(pa.error0[k]));
+      lmax = std::max(lmax, std::abs(p.limit.learned[axis][k]));
     }
     INFO("axis " << axis << ": max |e - e_inf| = " << de << ", max |l - l_inf| = " << dl);
     REQUIRE(de <= 1e-9 * emax);
     REQUIRE(dl <= 1e-9 * lmax);
-    REQUIRE(p.rms_error < 0.95 * p.rms_error0);  // the learning did something
-    REQUIRE(p.learned_time == p.learned);        // TDILC: Phi = I
+    REQUIRE(pa.rms_error < 0.95 * pa.rms_error0);       // the learning did something
+    REQUIRE(pa.learned_time == p.limit.learned[axis]);  // TDILC: Phi = I
   }
 }
 
 TEST_CASE("eq. (24): PDILC's master axis converges to the predicted error and table",
           "[convergence][eq24]") {
   // Master x (linear in its reference: its table is looked up at x_d and its errors sampled where
-  // x_d passes the nodes), 0.3 µm cells, Q = forget:0.9: rho = 0.9 max_i |1 - a d_i| < 1.
+  // x_d passes the nodes), 0.3 µm cells, Q = forget:0.9: rho = 0.9 max_i |1 - a d_i| < 1. The
+  // learning law written out here, for both end treatments: the pinned position table, and the
+  // hybrid one (the rests learned in time with the coefficients of h = Ts).
+  const Stage& st = builtin_paper_stage();
   const Trajectory tr = short_triangle();
   const std::size_t N = tr.size();
-  const LearningSetup s = pdilc_setup(tr, "forget:0.9", 0.3);
-  const std::size_t M = s.grid_points;
-  const AxisLoop loop = paper_loop(0);
-  const AxisConvergence r = analyze_axis(loop, s, 0, N);
-  REQUIRE(r.asymptotically_stable);
-  REQUIRE(r.spectral_radius < 0.91);
-  const ConvergedPrediction p = predict_converged(loop, s, 0, tr.x);
-  REQUIRE(p.solved);
-  std::vector<double> table(M, 0.0), next(M), lt(N), y(N), u(N), e(N), eg(M);
-  for (int j = 0; j <= 1200; ++j) {
-    lookup_position_table(s.grid, table.data(), s.master_ref_positions.data(), N, lt.data());
-    simulate_exact(loop, tr.x.data(), j == 0 ? nullptr : lt.data(), N, y.data(), u.data());
-    for (std::size_t k = 0; k < N; ++k) e[k] = tr.x[k] - y[k];
-    if (j == 1200) break;
-    sample_at_crossings(s.master_ref_crossings, e.data(), eg.data());
-    position_learning_update(table.data(), eg.data(), M, s.lead, s.coeffs[0], s.q, next.data());
-    table.swap(next);
+  for (PdilcEnds ends : {PdilcEnds::pinned, PdilcEnds::time}) {
+    INFO(to_string(ends));
+    const LearningSetup s = pdilc_setup(tr, "forget:0.9", 0.3, ends);
+    const std::size_t M = s.grid_points, B = s.rest_before, A = s.rest_after, T = B + M + A;
+    const AxisLoop lx = paper_loop(0), ly = paper_loop(1);
+    const ConvergenceReport rep = analyze_convergence(lx, ly, s, N);
+    REQUIRE(rep.axes[0].asymptotically_stable);
+    REQUIRE(rep.axes[0].spectral_radius < 0.91);
+    LimitOptions lo;
+    lo.tolerance = 1e-11;
+    lo.max_trial_maps = 2000;
+    const ConvergedPrediction p =
+        predict_converged(TrialRunner(st, tr, Integrator::exact), s, &rep, lo);
+    REQUIRE(p.solved());
+    const double q = 0.9, a = s.coeffs[0].a, b = s.coeffs[0].b;
+    const double at = s.time_coeffs[0].a, bt = s.time_coeffs[0].b;
+    std::vector<double> table(T, 0.0), next(T), lt(N), y(N), u(N), e(N), eg(M);
+    for (int j = 0; j <= 1200; ++j) {
+      for (std::size_t k = 0; k < N; ++k)
+        lt[k] = k < B                 ? table[k]
+                : A > 0 && k >= N - A ? table[B + M + (k - (N - A))]
+                                      : table[B + s.grid.cell(s.master_ref_positions[k])];
+      simulate_exact(lx, tr.x.data(), j == 0 ? nullptr : lt.data(), N, y.data(), u.data());
+      for (std::size_t k = 0; k < N; ++k) e[k] = tr.x[k] - y[k];
+      if (j == 1200) break;
+      sample_at_crossings(s.master_ref_crossings, e.data(), eg.data());
+      for (std::size_t i = 0; i < B; ++i)  // the rest before: errors run into the move
+        next[i] = q * (table[i] + at * e[i + 1] + bt * e[i]);
+      for (std::size_t i = 0; i + 1 < M; ++i)
+        next[B + i] = q * (table[B + i] + a * eg[i + 1] + b * eg[i]);
+      next[B + M - 1] = next[B + M - 2];
+      for (std::size_t i = 0; i + 1 < A; ++i)
+        next[B + M + i] = q * (table[B + M + i] + at * e[N - A + i + 1] + bt * e[N - A + i]);
+      if (A > 0) next[T - 1] = next[T - 2];
+      if (ends == PdilcEnds::pinned) next[0] = next[M - 1] = 0.0;
+      table.swap(next);
+    }
+    double de = 0.0, dl = 0.0, emax = 0.0, lmax = 0.0;
+    for (std::size_t k = 0; k < N; ++k) {
+      de = std::max(de, std::abs(e[k] - p.axes[0].error[k]));
+      emax = std::max(emax, std::abs(p.axes[0].error0[k]));
+    }
+    for (std::size_t i = 0; i < T; ++i) {
+      dl = std::max(dl, std::abs(table[i] - p.limit.learned[0][i]));
+      lmax = std::max(lmax, std::abs(p.limit.learned[0][i]));
+    }
+    INFO("max |e - e_inf| = " << de << ", max |table - l_inf| = " << dl);
+    REQUIRE(de <= 1e-8 * emax);
+    REQUIRE(dl <= 1e-8 * lmax);
+    REQUIRE(p.axes[0].rms_error < 0.95 * p.axes[0].rms_error0);
   }
-  double de = 0.0, dl = 0.0, emax = 0.0, lmax = 0.0;
-  for (std::size_t k = 0; k < N; ++k) {
-    de = std::max(de, std::abs(e[k] - p.error[k]));
-    emax = std::max(emax, std::abs(p.error0[k]));
-  }
-  for (std::size_t i = 0; i < M; ++i) {
-    dl = std::max(dl, std::abs(table[i] - p.learned[i]));
-    lmax = std::max(lmax, std::abs(p.learned[i]));
-  }
-  INFO("max |e - e_inf| = " << de << ", max |table - l_inf| = " << dl);
-  REQUIRE(de <= 1e-9 * emax);
-  REQUIRE(dl <= 1e-9 * lmax);
-  REQUIRE(p.rms_error < 0.95 * p.rms_error0);
 }
 
 TEST_CASE("The paper's stage: p1 < 0 on both axes, so Q = I and Table 1's gains cannot converge",
@@ -560,10 +642,11 @@ TEST_CASE("Convergence analysis refuses bad input with the argument named",
   o.rho_max_applications = 0;
   REQUIRE_THROWS_WITH(analyze_axis(loop, s, 0, 100, o),
                       Catch::Contains("rho_max_applications = 0"));
-  std::vector<double> ref(100, 0.0);
-  ref[3] = std::nan("");
-  REQUIRE_THROWS_WITH(predict_converged(loop, s, 0, ref),
-                      Catch::Contains("reference[3] = nan: expected a finite number"));
+  // eq. (24) of a setup resolved for another trajectory.
+  REQUIRE_THROWS_WITH(
+      predict_converged(TrialRunner(builtin_paper_stage(), short_triangle(), Integrator::exact),
+                        tdilc_setup("none")),
+      Catch::Contains("learning setup was resolved for"));
 }
 
 TEST_CASE("An unstable feedback loop is reported, not hidden", "[convergence]") {

@@ -106,8 +106,7 @@ TEST_CASE("TDILC matches an independent implementation iteration by iteration", 
   }
 }
 
-TEST_CASE("learning settings: every bad input is a clear error",
-          "[learning][bad-input]") {
+TEST_CASE("learning settings: every bad input is a clear error", "[learning][bad-input]") {
   const Stage& st = builtin_paper_stage();
   const Trajectory tr = short_triangle(st);
   LearningSettings ls;
@@ -191,9 +190,12 @@ TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learn
   const Trajectory tr = short_triangle(st);
   const std::size_t n = tr.size();
   const PositionGrid grid = PositionGrid::covering(0.0, 40.0, 0.05);
-  std::vector<double> master_l(n), table(grid.nodes);
+  // A table with time-indexed ends: 100 samples before the position cells, 90 after.
+  const std::size_t before = 100, after = 90;
+  std::vector<double> master_l(n), table(before + grid.nodes + after);
   for (std::size_t k = 0; k < n; ++k) master_l[k] = 0.3 * std::sin(0.01 * k);
-  for (std::size_t i = 0; i < grid.nodes; ++i) table[i] = 0.5 * std::cos(0.02 * i);
+  for (std::size_t i = 0; i < table.size(); ++i) table[i] = 0.5 * std::cos(0.02 * i);
+  const PositionTable view{&grid, table.data(), before, n - after};
 
   // A plant of order 5 takes the pair kernel's fallback (one axis after the other).
   Stage high = st;
@@ -207,7 +209,7 @@ TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learn
   CAPTURE(stage.y.plant.order(), static_cast<int>(arch), master);
   TrialRunner runner(stage, tr, Integrator::exact);
   TrialTrace one;
-  runner.run_position(master, master_l.data(), grid, table.data(), arch, one, ContourMode::rms, 3);
+  runner.run_position(master, master_l.data(), view, arch, one, ContourMode::rms, 3);
 
   // Reference: the master alone, the slave's table looked up at what the master measured, the
   // slave alone.
@@ -215,8 +217,12 @@ TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learn
   AxisTrace& tm = master == 0 ? ref.x : ref.y;
   AxisTrace& ts = master == 0 ? ref.y : ref.x;
   runner.run_axis(master, master_l.data(), arch, tm, 3);
+  // The lookup written out: time-indexed before sample 100 and from sample n - 90 on.
   std::vector<double> ls(n);
-  lookup_position_table(grid, table.data(), tm.seen_y().data(), n, ls.data());
+  for (std::size_t k = 0; k < n; ++k)
+    ls[k] = k < before       ? table[k]
+            : k >= n - after ? table[before + grid.nodes + (k - (n - after))]
+                             : table[before + grid.cell(tm.seen_y()[k])];
   runner.run_axis(1 - master, ls.data(), arch, ts, 3);
   runner.finish(ref, ContourMode::rms);
 

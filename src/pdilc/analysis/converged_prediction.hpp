@@ -1,31 +1,39 @@
 #pragma once
-// eq. (24): where one axis' learning iteration goes. The fixed point of v_{j+1} = G v_j + c,
-// v_inf = (I - G)^{-1} c, by GMRES (matrix-free; dense LU for small dimensions), and the learned
-// signal and error it gives. It is the limit of the learning iteration where rho < 1 (check
-// analyze_axis first); for rho >= 1 it is a fixed point the iteration does not reach.
+// eq. (24): where the learning iteration of both axes goes. It is the learning limit
+// (pdilc/learning/learning_limit.hpp: the fixed point of the actual trial map, nothing
+// linearised), with the analysis' verdict on whether learning reaches it (rho < 1 on both
+// axes), and per axis the feedback-only error e0 beside the converged error e_inf.
 #include <string>
 #include <vector>
 
-#include "pdilc/learning/learning_setup.hpp"
-#include "pdilc/sim/closed_loop.hpp"
+#include "pdilc/analysis/convergence.hpp"
+#include "pdilc/learning/learning_limit.hpp"
 
 namespace pdilc {
 
-struct ConvergedPrediction {
-  bool solved = false;          // the linear solve met its tolerance
-  double residual = 0.0;        // ||(I - G) v - c|| / ||c||
-  int iterations = 0;           // GMRES iterations
-  std::vector<double> v;        // pre-filter vector (M - m)
-  std::vector<double> learned;  // l_inf = Q E v_inf on the grid (M): TDILC signal / PDILC table
-  std::vector<double> learned_time;          // Phi l_inf: the signal applied at each sample (N)
+struct AxisPrediction {
+  std::vector<double> learned_time;          // l_inf as applied at each sample (N)
   std::vector<double> error0;                // feedback-only error e0 (N) [µm]
-  std::vector<double> error;                 // e_inf = e0 - P_N l_inf (N) [µm]
+  std::vector<double> error;                 // e_inf of the trial applying l_inf (N) [µm]
   double rms_error0 = 0.0, rms_error = 0.0;  // [µm]
-  std::string summary() const;
 };
 
-// reference: this axis' reference (N samples) [µm].
-ConvergedPrediction predict_converged(const AxisLoop& loop, const LearningSetup& setup, int axis,
-                                      const std::vector<double>& reference);
+struct ConvergedPrediction {
+  LearningLimit limit;  // tables, trial, residual, reached
+  AxisPrediction axes[2];
+  bool solved() const { return limit.solved; }
+  std::string summary(int axis) const;  // "eq. (24): RMS error 19.3 µm (feedback only) -> ..."
+};
+
+// runner: the stage's loops (noise-free); setup resolved for its trajectory. `report` (the
+// convergence analysis of the same setup) sets whether the limit is reached; without it the
+// limit is computed but not marked reached.
+ConvergedPrediction predict_converged(const TrialRunner& runner, const LearningSetup& setup,
+                                      const ConvergenceReport* report = nullptr,
+                                      const LimitOptions& options = {});
+
+// The larger axis' spectral radius of a report, or its bound where rho is not reliable (then
+// sigma (1 + accuracy) bounds it): what decides whether a limit is reached.
+double reachability_rho(const ConvergenceReport& report);
 
 }  // namespace pdilc

@@ -73,10 +73,13 @@ class AxisAnalysis {
     r_.lead_diag_min = *std::min_element(diag_.begin(), diag_.end());
     r_.lead_diag_max = *std::max_element(diag_.begin(), diag_.end());
     if (r_.position_domain) {
-      std::vector<std::size_t> count(r_.grid_points, 0);
-      for (auto c : it_.sample_cells())
-        r_.max_cell_samples = std::max(r_.max_cell_samples, ++count[c]);
-      for (std::size_t i = 0; i < r_.dimension; ++i) r_.empty_cells += count[i] ? 0 : 1;
+      // Samples per position cell (the node part of the table).
+      const auto& nodes = it_.parts()[it_.position_part()];
+      std::vector<std::size_t> count(nodes.entries, 0);
+      for (auto t : it_.sample_entries())
+        if (t >= nodes.table && t < nodes.table + nodes.entries)
+          r_.max_cell_samples = std::max(r_.max_cell_samples, ++count[t - nodes.table]);
+      for (std::size_t i = 0; i < nodes.updated; ++i) r_.empty_cells += count[i] ? 0 : 1;
     }
     if (law) {
       // L is not causal: G is full. On the loop it was built for, with a scalar Q, symmetric.
@@ -165,14 +168,10 @@ class AxisAnalysis {
     if (!o_.spectral_radius) return;
     const std::size_t d = r_.dimension;
     if (r_.triangular) {
-      const double qv = it_.q().scalar();
+      const std::vector<double> g = it_.triangular_diagonal();
       double best = -1.0;
-      for (std::size_t i = 0; i < d; ++i) {
-        // PDILC pins the first node (position_learning_update): column 0 of G is zero.
-        const double gii = r_.position_domain ? (i == 0 ? 0.0 : qv * (1.0 - r_.a * diag_[i]))
-                                              : qv * (1.0 - r_.a * h_[m_] - r_.b * h_[m_ - 1]);
-        if (std::abs(gii) > best) best = std::abs(gii), r_.rho_node = i;
-      }
+      for (std::size_t i = 0; i < d; ++i)
+        if (std::abs(g[i]) > best) best = std::abs(g[i]), r_.rho_node = i;
       r_.spectral_radius = best;
       r_.rho_method = RhoMethod::structure;
       r_.rho_reliable = true;

@@ -1,7 +1,5 @@
 #include "pdilc/analysis/lifted_operator.hpp"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <algorithm>
 
 #include "pdilc/base/error.hpp"
@@ -17,14 +15,19 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
           "convergence analysis: controller fb has no learning iteration: expected tdilc or pdilc");
   require(axis == 0 || axis == 1, "convergence analysis: axis ", axis, ": expected 0 (x) or 1 (y)");
   require(setup.lead >= 1, "convergence analysis: lead ", setup.lead, ": expected >= 1");
-  coeffs_ = setup.coeffs[axis];
-  q_ = setup.q;
   m_ = static_cast<std::size_t>(setup.lead);
   pdilc_ = setup.controller == ControllerKind::pdilc;
+  const auto part = [&](bool position, std::size_t table, std::size_t entries, std::size_t first,
+                        std::size_t available, const LearningCoefficients& c, const QFilter& q) {
+    Part p;
+    p.position = position, p.table = table, p.entries = entries, p.first = first;
+    p.available = available, p.coeffs = c, p.q = q;
+    parts_.push_back(p);
+  };
   if (!pdilc_) {
     require(samples > m_ + 1, "convergence analysis: samples = ", samples,
             ": expected more than lead + 1 = ", m_ + 1);
-    N_ = M_ = samples;
+    N_ = M_ = T_ = samples;
     if (setup.model_law[axis]) {
       law_ = setup.model_law[axis];
       require(m_ == 1, "convergence analysis: lead ", m_, ": a model-based law has lead 1");
@@ -32,6 +35,9 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
               ": the model-based law was built for ", law_->model().samples(),
               " samples (resolve_model_laws)");
     }
+    part(false, 0, N_, 0, N_, setup.coeffs[axis], setup.q);
+    entry_.resize(N_);
+    for (std::size_t k = 0; k < N_; ++k) entry_[k] = static_cast<std::uint32_t>(k);
   } else {
     const std::size_t n = setup.master_ref_positions.size();
     require(samples == n, "convergence analysis: samples = ", samples,
@@ -43,48 +49,76 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
             " nodes, ", setup.master_ref_crossings.w.size(), " crossings)");
     N_ = n;
     M_ = setup.grid.nodes;
+    T_ = setup.table_size();
     require(M_ > m_ + 1, "convergence analysis: the PDILC grid has ", M_,
             " nodes: expected more than lead + 1 = ", m_ + 1);
-    cell_.resize(N_);
+    pinned_ = setup.ends == PdilcEnds::pinned;
+    const std::size_t before = setup.rest_before, after = setup.rest_after;
+    // The rest before the move learns from the errors up to m samples into the move.
+    if (before > 0)
+      part(false, 0, before, 0, std::min(N_, before + m_), setup.time_coeffs[axis], setup.q_before);
+    main_ = parts_.size();
+    part(true, before, M_, 0, M_, setup.coeffs[axis], setup.q);
+    if (after > 0)
+      part(false, before + M_, after, N_ - after, after, setup.time_coeffs[axis], setup.q_after);
+    const PositionTable view = setup.table_view(nullptr);
+    entry_.resize(N_);
     for (std::size_t k = 0; k < N_; ++k)
-      cell_[k] = static_cast<std::uint32_t>(setup.grid.cell(setup.master_ref_positions[k]));
+      entry_[k] = static_cast<std::uint32_t>(view.entry(k, setup.master_ref_positions[k]));
     crossings_ = setup.master_ref_crossings;
   }
+  for (Part& p : parts_) {
+    require(p.available > m_, "convergence analysis: a part of ", p.entries,
+            " entries has no error at lead ", m_);
+    p.updated = std::min(p.entries, p.available - m_);
+    p.v = dim_, p.eg = G_;
+    dim_ += p.updated, G_ += p.available;
+  }
   l_.resize(N_), y_.resize(N_);
-  w_.resize(M_), eg_.resize(M_);
+  w_.resize(T_), eg_.resize(std::max(G_, N_));
 }
 
 void LiftedIteration::extend_and_filter(const double* v, double* w) const {
-  const std::size_t d = dim();
-  std::copy(v, v + d, w);
-  std::fill(w + d, w + M_, v[d - 1]);  // E: the last m samples hold the last updated value
-  if (!q_.is_identity()) q_.apply(w, M_, w);
-  if (pdilc_) w[0] = w[M_ - 1] = 0.0;  // position_learning_update pins the end nodes
+  for (const Part& p : parts_) {
+    double* wp = w + p.table;
+    std::copy(v + p.v, v + p.v + p.updated, wp);
+    // E: the entries without an error at the lead hold the last updated value.
+    std::fill(wp + p.updated, wp + p.entries, v[p.v + p.updated - 1]);
+    if (!p.q.is_identity()) p.q.apply(wp, p.entries, wp);
+    if (p.position && pinned_) wp[0] = wp[p.entries - 1] = 0.0;  // the pinned end nodes
+  }
 }
 
 void LiftedIteration::to_time(const double* w, double* l) const {
-  if (!pdilc_) return void(std::copy(w, w + N_, l));
-  for (std::size_t k = 0; k < N_; ++k) l[k] = w[cell_[k]];
+  for (std::size_t k = 0; k < N_; ++k) l[k] = w[entry_[k]];
 }
 
 void LiftedIteration::to_time_transpose(const double* l, double* w) const {
-  if (!pdilc_) return void(std::copy(l, l + N_, w));
-  std::fill(w, w + M_, 0.0);
-  for (std::size_t k = 0; k < N_; ++k) w[cell_[k]] += l[k];
+  std::fill(w, w + T_, 0.0);
+  for (std::size_t k = 0; k < N_; ++k) w[entry_[k]] += l[k];
 }
 
 void LiftedIteration::to_grid(const double* e, double* eg) const {
-  if (!pdilc_) return void(std::copy(e, e + N_, eg));
-  sample_at_crossings(crossings_, e, eg);
+  for (const Part& p : parts_) {
+    if (p.position)
+      sample_at_crossings(crossings_, e, eg + p.eg);
+    else
+      std::copy(e + p.first, e + p.first + p.available, eg + p.eg);
+  }
 }
 
 void LiftedIteration::to_grid_transpose(const double* eg, double* e) const {
-  if (!pdilc_) return void(std::copy(eg, eg + N_, e));
   std::fill(e, e + N_, 0.0);
-  for (std::size_t i = 0; i < M_; ++i) {
-    const double w = crossings_.w[i];
-    e[crossings_.k_lo[i]] += (1.0 - w) * eg[i];
-    e[crossings_.k_hi[i]] += w * eg[i];
+  for (const Part& p : parts_) {
+    if (p.position) {
+      for (std::size_t i = 0; i < M_; ++i) {
+        const double w = crossings_.w[i];
+        e[crossings_.k_lo[i]] += (1.0 - w) * eg[p.eg + i];
+        e[crossings_.k_hi[i]] += w * eg[p.eg + i];
+      }
+    } else {
+      for (std::size_t i = 0; i < p.available; ++i) e[p.first + i] += eg[p.eg + i];
+    }
   }
 }
 
@@ -95,64 +129,65 @@ void LiftedIteration::closed_loop_transpose(const double* y, double* l) {
 }
 
 void LiftedIteration::filter_transpose(double* w, double* v) const {
-  const std::size_t d = dim();
-  if (pdilc_) w[0] = w[M_ - 1] = 0.0;  // the pinned end nodes (P0^T = P0)
-  if (!q_.is_identity()) q_.apply_transpose(w, M_, w);
-  std::copy(w, w + (d - 1), v);
-  double tail = 0.0;  // E^T folds the held samples into the last element
-  for (std::size_t i = d - 1; i < M_; ++i) tail += w[i];
-  v[d - 1] = tail;
+  for (const Part& p : parts_) {
+    double* wp = w + p.table;
+    if (p.position && pinned_) wp[0] = wp[p.entries - 1] = 0.0;  // P0^T = P0
+    if (!p.q.is_identity()) p.q.apply_transpose(wp, p.entries, wp);
+    std::copy(wp, wp + (p.updated - 1), v + p.v);
+    double tail = 0.0;  // E^T folds the held entries into the last updated one
+    for (std::size_t i = p.updated - 1; i < p.entries; ++i) tail += wp[i];
+    v[p.v + p.updated - 1] = tail;
+  }
 }
 
 void LiftedIteration::apply(const double* v, double* out) {
-  const std::size_t d = dim(), m = m_;
   extend_and_filter(v, w_.data());
-  const double* l = w_.data();
-  if (pdilc_) {
-    to_time(w_.data(), l_.data());
-    l = l_.data();
-  }
-  closed_loop(l, y_.data());
+  to_time(w_.data(), l_.data());
+  closed_loop(l_.data(), y_.data());
   if (law_) {  // (G v)(i) = w(i) - (L P w)(i)
     law_->increment(y_.data(), eg_.data());
-    for (std::size_t i = 0; i < d; ++i) out[i] = w_[i] - eg_[i];
+    for (std::size_t i = 0; i < dim_; ++i) out[i] = w_[i] - eg_[i];
     return;
   }
-  const double* yg = y_.data();  // e_g = -Psi y
-  if (pdilc_) {
-    to_grid(y_.data(), eg_.data());
-    yg = eg_.data();
+  to_grid(y_.data(), eg_.data());  // e_g = -Psi y
+  const std::size_t m = m_;
+  for (const Part& p : parts_) {
+    const double a = p.coeffs.a, b = p.coeffs.b;
+    const double* yg = eg_.data() + p.eg;
+    for (std::size_t i = 0; i < p.updated; ++i)
+      out[p.v + i] = w_[p.table + i] - a * yg[i + m] - b * yg[i + m - 1];
   }
-  const double a = coeffs_.a, b = coeffs_.b;
-  for (std::size_t i = 0; i < d; ++i) out[i] = w_[i] - a * yg[i + m] - b * yg[i + m - 1];
 }
 
 void LiftedIteration::apply_transpose(const double* u, double* out) {
-  // G = (R - A Psi P_N Phi) Q E, so G^T = E^T Q^T (R^T u - Phi^T P_N^T Psi^T A^T u); with a
-  // model-based law G = R (I - L P_N) Q E and G^T = E^T Q^T (R^T u - P_N^T L^T R^T u).
-  const std::size_t d = dim(), m = m_;
+  // G = (R - A Psi P_N Phi) P0 Q E (P0: the pinned nodes), so
+  // G^T = E^T Q^T P0 (R^T u - Phi^T P_N^T Psi^T A^T u); with a model-based law
+  // G = R (I - L P_N) Q E and G^T = E^T Q^T (R^T u - P_N^T L^T R^T u).
+  const std::size_t m = m_;
   if (law_) {
+    const std::size_t d = dim_;
     std::copy(u, u + d, eg_.begin());
     std::fill(eg_.begin() + d, eg_.end(), 0.0);
     law_->increment_transpose(eg_.data(), y_.data());
     closed_loop_transpose(y_.data(), l_.data());
-    for (std::size_t i = 0; i < M_; ++i) w_[i] = eg_[i] - l_[i];
+    for (std::size_t i = 0; i < T_; ++i) w_[i] = eg_[i] - l_[i];
     return filter_transpose(w_.data(), out);
   }
-  const double a = coeffs_.a, b = coeffs_.b;
   std::fill(eg_.begin(), eg_.end(), 0.0);
-  for (std::size_t i = 0; i < d; ++i) {
-    eg_[i + m] += a * u[i];
-    eg_[i + m - 1] += b * u[i];
+  for (const Part& p : parts_) {
+    double* g = eg_.data() + p.eg;
+    for (std::size_t i = 0; i < p.updated; ++i) {
+      g[i + m] += p.coeffs.a * u[p.v + i];
+      g[i + m - 1] += p.coeffs.b * u[p.v + i];
+    }
   }
-  if (pdilc_) {
-    to_grid_transpose(eg_.data(), y_.data());
-    closed_loop_transpose(y_.data(), l_.data());
-    to_time_transpose(l_.data(), w_.data());
-  } else {
-    closed_loop_transpose(eg_.data(), w_.data());
+  to_grid_transpose(eg_.data(), y_.data());
+  closed_loop_transpose(y_.data(), l_.data());
+  to_time_transpose(l_.data(), w_.data());
+  for (const Part& p : parts_) {
+    double* wp = w_.data() + p.table;
+    for (std::size_t i = 0; i < p.entries; ++i) wp[i] = (i < p.updated ? u[p.v + i] : 0.0) - wp[i];
   }
-  for (std::size_t i = 0; i < M_; ++i) w_[i] = (i < d ? u[i] : 0.0) - w_[i];
   filter_transpose(w_.data(), out);
 }
 
@@ -161,38 +196,60 @@ void LiftedIteration::constant_term(const double* e0, double* c) {
     law_->increment(e0, eg_.data());
     return void(std::copy(eg_.begin(), eg_.begin() + dim(), c));
   }
-  const double* eg = e0;
-  if (pdilc_) {
-    to_grid(e0, eg_.data());
-    eg = eg_.data();
+  to_grid(e0, eg_.data());
+  for (const Part& p : parts_) {
+    const double* g = eg_.data() + p.eg;
+    for (std::size_t i = 0; i < p.updated; ++i)
+      c[p.v + i] = p.coeffs.a * g[i + m_] + p.coeffs.b * g[i + m_ - 1];
   }
-  const double a = coeffs_.a, b = coeffs_.b;
-  for (std::size_t i = 0; i < dim(); ++i) c[i] = a * eg[i + m_] + b * eg[i + m_ - 1];
 }
 
-std::vector<double> LiftedIteration::lead_diagonal() {
-  const std::size_t d = dim(), m = m_;
+std::vector<double> LiftedIteration::subdiagonal(std::size_t shift) {
   // Impulse response h(0..N-1) of P_N (one simulation).
   std::vector<double> h(N_, 0.0);
   std::fill(l_.begin(), l_.end(), 0.0);
   l_[0] = 1.0;
   closed_loop(l_.data(), h.data());
-  std::vector<double> diag(d, 0.0);
-  if (!pdilc_) {
-    std::fill(diag.begin(), diag.end(), h[m]);
-    return diag;
-  }
-  // d(i) = sum over the samples k' of cell i of Psi row (i+m) applied to h(. - k'): each sample
-  // belongs to one cell, so this is O(N) in total.
-  const auto hh = [&](std::uint32_t k, std::size_t kp) { return k > kp ? h[k - kp] : 0.0; };
+  const auto hh = [&](std::size_t k, std::size_t kp) { return k > kp ? h[k - kp] : 0.0; };
+  // The v entry of each table entry (or none: a held entry).
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> v_of(T_, kNone);
+  std::vector<const Part*> part_of(T_, nullptr);
+  for (const Part& p : parts_)
+    for (std::size_t i = 0; i < p.entries; ++i) {
+      part_of[p.table + i] = &p;
+      if (i < p.updated) v_of[p.table + i] = p.v + i;
+    }
+  // d(i) = sum over the samples k' of entry i of the error row applied to h(. - k'): each sample
+  // belongs to one entry, so this is O(N) in total.
+  std::vector<double> d(dim_, 0.0);
   for (std::size_t kp = 0; kp < N_; ++kp) {
-    const std::size_t i = cell_[kp];
-    if (i >= d) continue;
-    const std::size_t r = i + m;
-    const double w = crossings_.w[r];
-    diag[i] += (1.0 - w) * hh(crossings_.k_lo[r], kp) + w * hh(crossings_.k_hi[r], kp);
+    const std::size_t t = entry_[kp], vi = v_of[t];
+    if (vi == kNone) continue;
+    const Part& p = *part_of[t];
+    const std::size_t r = (t - p.table) + m_ - shift;  // row within the part's error grid
+    if (p.position) {
+      const double w = crossings_.w[r];
+      d[vi] += (1.0 - w) * hh(crossings_.k_lo[r], kp) + w * hh(crossings_.k_hi[r], kp);
+    } else {
+      d[vi] += hh(p.first + r, kp);
+    }
   }
-  return diag;
+  return d;
+}
+
+std::vector<double> LiftedIteration::lead_diagonal() { return subdiagonal(0); }
+
+std::vector<double> LiftedIteration::triangular_diagonal() {
+  const std::vector<double> d0 = subdiagonal(0), d1 = subdiagonal(1);
+  std::vector<double> g(dim_, 0.0);
+  for (const Part& p : parts_) {
+    const double q = p.q.scalar();
+    for (std::size_t i = 0; i < p.updated; ++i)
+      g[p.v + i] = q * (1.0 - p.coeffs.a * d0[p.v + i] - p.coeffs.b * d1[p.v + i]);
+    if (p.position && pinned_) g[p.v] = 0.0;  // the pinned first node: column 0 of G is zero
+  }
+  return g;
 }
 
 }  // namespace pdilc

@@ -1,5 +1,7 @@
 #include "pdilc/learning/learning_law.hpp"
 
+#include <algorithm>
+
 #include "pdilc/base/error.hpp"
 
 namespace pdilc {
@@ -10,12 +12,24 @@ void learning_update(const double* l, const double* e, std::size_t n, int lead,
   require(lead >= 1 && static_cast<std::size_t>(lead) < n, "lead = ", lead,
           ": expected 1 <= lead < number of samples (", n, ")");
   require((e2 == nullptr) == (c2 == nullptr), "learning update: e2 and c2 go together");
+  if (!e2) return segment_learning_update(l, e, n, n, lead, c, q, out);
   const std::size_t m = static_cast<std::size_t>(lead);
   const std::size_t last = n - 1 - m;
   for (std::size_t i = 0; i <= last; ++i) out[i] = l[i] + c.a * e[i + m] + c.b * e[i + m - 1];
-  if (e2)
-    for (std::size_t i = 0; i <= last; ++i) out[i] += c2->a * e2[i + m] + c2->b * e2[i + m - 1];
+  for (std::size_t i = 0; i <= last; ++i) out[i] += c2->a * e2[i + m] + c2->b * e2[i + m - 1];
   for (std::size_t i = last + 1; i < n; ++i) out[i] = out[last];
+  if (!q.is_identity()) q.apply(out, n, out);
+}
+
+void segment_learning_update(const double* l, const double* e, std::size_t n, std::size_t available,
+                             int lead, const LearningCoefficients& c, const QFilter& q,
+                             double* out) {
+  require(lead >= 1 && available > static_cast<std::size_t>(lead), "lead = ", lead,
+          ": expected 1 <= lead < number of errors (", available, ")");
+  const std::size_t m = static_cast<std::size_t>(lead);
+  const std::size_t updated = std::min(n, available - m);  // entries with an error e(i + m)
+  for (std::size_t i = 0; i < updated; ++i) out[i] = l[i] + c.a * e[i + m] + c.b * e[i + m - 1];
+  for (std::size_t i = updated; i < n; ++i) out[i] = out[updated - 1];
   if (!q.is_identity()) q.apply(out, n, out);
 }
 

@@ -29,6 +29,15 @@ void learning_update(const double* l, const double* e, std::size_t n, int lead,
                      const LearningCoefficients& c, const QFilter& q, double* out,
                      const double* e2 = nullptr, const LearningCoefficients* c2 = nullptr);
 
+// The same on a segment of n entries whose errors run on beyond it: e holds `available`
+// entries (>= n: those after the segment belong to what follows it), so entry i learns from
+// e(i + m) wherever i + m < available, and the entries beyond hold the last one updated.
+// learning_update() is the case available = n. PDILC's time-indexed rest before the move learns
+// this way from the errors at the start of the move. Throws unless 1 <= lead < available.
+void segment_learning_update(const double* l, const double* e, std::size_t n, std::size_t available,
+                             int lead, const LearningCoefficients& c, const QFilter& q,
+                             double* out);
+
 // PDILC's update of a position-indexed table: learning_update, then the first and the last
 // node pinned to zero. Under the zero-order-hold lookup their cells hold the rests at both ends
 // of the move: the first node's value would be applied from t = 0, before the master moves (a

@@ -14,7 +14,21 @@ constexpr EnumName<ControllerKind> kControllerNames[] = {{ControllerKind::fb, "f
                                                          {ControllerKind::tdilc, "tdilc"},
                                                          {ControllerKind::pdilc, "pdilc"},
                                                          {ControllerKind::ccilc, "ccilc"}};
+constexpr EnumName<PdilcEnds> kEndsNames[] = {{PdilcEnds::time, "time"},
+                                              {PdilcEnds::pinned, "pinned"}};
 }  // namespace
+
+PdilcEnds parse_pdilc_ends(const std::string& name) {
+  return enum_from_name(kEndsNames, name, "--ends");
+}
+
+const char* to_string(PdilcEnds e) { return enum_name(kEndsNames, e); }
+
+PositionTable LearningSetup::table_view(const double* table) const {
+  PositionTable v{&grid, table, rest_before, PositionTable::kNever};
+  if (rest_after > 0) v.k_end = rest_after_start();
+  return v;
+}
 
 ControllerKind parse_controller(const std::string& name) {
   return enum_from_name(kControllerNames, name, "--controller");
@@ -127,7 +141,24 @@ LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr,
     L.grid_points = L.grid.nodes;
     L.nominal_speed_um_s = max_step / stage.ts_s;
     L.master_ref_positions = xm;
-    L.master_ref_crossings = find_crossings(L.grid, xm.data(), n);
+    L.ends = s.ends;
+    if (s.ends == PdilcEnds::time) {
+      // The rests: the samples before the master's reference leaves its start, and from the
+      // one where it has reached its end for good (1e-9 of the travel: a numerically constant
+      // reference). A final rest no longer than the lead has no error to learn from: the last
+      // cell covers it.
+      const double rest_tol = 1e-9 * std::max(1.0, std::abs(xm.back() - xm.front()));
+      std::size_t ks = 1;
+      while (ks < n && std::abs(xm[ks] - xm.front()) <= rest_tol) ++ks;
+      std::size_t ke = n - 1;
+      while (ke > ks && std::abs(xm[ke - 1] - xm.back()) <= rest_tol) --ke;
+      L.rest_before = ks;
+      L.rest_after = n - ke > static_cast<std::size_t>(s.lead) ? n - ke : 0;
+    }
+    // The position cells act from the sample the master leaves its start: its passages are
+    // searched from the last sample of the rest before it.
+    L.master_ref_crossings =
+        find_crossings(L.grid, xm.data(), n, L.rest_before > 0 ? L.rest_before - 1 : 0);
     // The slave's contour at the nodes: its reference at the master reference's passages.
     L.slave_ref_nodes.resize(L.grid.nodes);
     sample_at_crossings(L.master_ref_crossings, ys.data(), L.slave_ref_nodes.data());
@@ -168,12 +199,24 @@ LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr,
            " µm/s and dx = ", dx, " µm is ", grid_rate_hz, " nodes/s)");
     }
     L.q = QFilter(s.q, grid_rate_hz, L.grid.nodes);
+    if (L.ends == PdilcEnds::time) {
+      const double fs = 1.0 / stage.ts_s;
+      try {
+        s.q.validate(fs);
+      } catch (const Error& e) {
+        fail(e.what(), " (PDILC: the time-indexed rests are filtered at the sample rate ", fs,
+             " Hz; use a lower cutoff, or --ends pinned)");
+      }
+      L.q_before = QFilter(s.q, fs, L.rest_before);
+      if (L.rest_after > 0) L.q_after = QFilter(s.q, fs, L.rest_after);
+    }
   }
   require(static_cast<std::size_t>(s.lead) < L.grid_points, "--lead ", s.lead,
           ": longer than the trajectory (", L.grid_points,
           s.controller == ControllerKind::pdilc ? " grid nodes)" : " samples)");
   for (int a = 0; a < 2; ++a) {
     L.coeffs[a] = LearningCoefficients::from(L.gains[a], L.step);
+    L.time_coeffs[a] = LearningCoefficients::from(L.gains[a], stage.ts_s);
     // eq. (20) divides Kd by the step: a huge Kd or a tiny step overflows.
     if (!std::isfinite(L.coeffs[a].a) || !std::isfinite(L.coeffs[a].b)) {
       const PidGains& g = L.gains[a];
@@ -231,9 +274,12 @@ std::string LearningSetup::describe() const {
     return os.str();
   }
   os << ", lead m = " << lead << ", Q = " << q.spec().to_string();
-  if (controller == ControllerKind::pdilc)
+  if (controller == ControllerKind::pdilc) {
     os << ", master " << (master == 0 ? "x" : "y") << ", dx = " << step << " µm (" << grid_points
-       << " nodes)";
+       << " nodes), ends " << to_string(ends);
+    if (ends == PdilcEnds::time)
+      os << " (" << rest_before << " samples before, " << rest_after << " after)";
+  }
   for (int a = 0; a < 2; ++a)
     os << "; " << (a == 0 ? "x" : "y") << ": Kp " << gains[a].kp << " Ki " << gains[a].ki << " Kd "
        << gains[a].kd << " -> a = " << coeffs[a].a << ", b = " << coeffs[a].b;

@@ -28,6 +28,14 @@ inline bool time_indexed(ControllerKind c) {
   return c == ControllerKind::tdilc || c == ControllerKind::ccilc;
 }
 
+// What PDILC learns while the master's reference rests at the ends of the trial
+// (docs/learning.md): `time`: a time-indexed table for the rest before the master's reference
+// moves and for the rest after it has stopped, the position table in between (a hybrid table);
+// `pinned`: the position table alone, its first and last node pinned to zero.
+enum class PdilcEnds { time, pinned };
+PdilcEnds parse_pdilc_ends(const std::string& name);  // "time" | "pinned"
+const char* to_string(PdilcEnds e);
+
 struct LearningSettings {
   ControllerKind controller = ControllerKind::fb;
   Architecture architecture = Architecture::parallel;
@@ -37,9 +45,10 @@ struct LearningSettings {
   // Upper bound of `iterations` (a run of the paper's triangle takes ~0.25 ms an iteration:
   // ~25 s at the bound; longer trajectories take proportionally longer).
   static constexpr int kMaxIterations = 100000;
-  std::optional<double> dx_um;  // PDILC Δx [µm]; default: the master's largest travel per
-                                // sample on the reference (every cell gets >= 1 sample)
-  int master = 0;               // PDILC master axis: 0 = x (the paper), 1 = y
+  std::optional<double> dx_um;         // PDILC Δx [µm]; default: the master's largest travel per
+                                       // sample on the reference (every cell gets >= 1 sample)
+  int master = 0;                      // PDILC master axis: 0 = x (the paper), 1 = y
+  PdilcEnds ends = PdilcEnds::pinned;  // PDILC: the rests at the ends (docs/learning.md)
   std::optional<PidGains> gains_x, gains_y;  // learning gains; default: the stage's [axis.learning]
   // TDILC's learning law: pd (eq. (20)) or a model-based reference law (norm-optimal, adjoint),
   // which uses the stage's linear loop as its model and needs lead 1.
@@ -78,12 +87,25 @@ struct LearningSetup {
 
   // PDILC only.
   int master = 0;
+  PdilcEnds ends = PdilcEnds::pinned;
+  // The hybrid table (ends = time): `rest_before` time-indexed entries for samples
+  // 0 .. rest_before - 1 (until the master's reference moves), the M position nodes, then
+  // `rest_after` entries for the last samples (since it stopped). Both 0 when pinned.
+  std::size_t rest_before = 0, rest_after = 0;
+  LearningCoefficients time_coeffs[2];  // eq. (20) with h = Ts, for the time-indexed entries
+  QFilter q_before, q_after;            // Q on them, at the sample rate 1/Ts
   PositionGrid grid;
   double nominal_speed_um_s = 0.0;           // cruise (largest) master reference speed
   std::vector<double> slave_ref_nodes;       // slave's contour y_d(x_i) at the nodes [µm]
   Crossings master_ref_crossings;            // Ψ of the master reference (fixed)
   std::vector<double> master_ref_positions;  // the master reference x_d(k) (for Φ)
 
+  // Entries of each axis' learned table: N (TDILC), rest_before + M + rest_after (PDILC).
+  std::size_t table_size() const { return rest_before + grid_points + rest_after; }
+  // The first sample of the final rest (PDILC: N - rest_after).
+  std::size_t rest_after_start() const { return master_ref_positions.size() - rest_after; }
+  // A PDILC table as the trial looks it up.
+  PositionTable table_view(const double* table) const;
   std::string describe() const;  // one line for reports
 };
 

@@ -5,18 +5,14 @@
 
 namespace pdilc {
 
-PdTypeLaw::PdTypeLaw(const LearningSetup& setup)
-    : lead_(setup.lead), q_(setup.q), pin_ends_(setup.controller == ControllerKind::pdilc) {
+PdTypeLaw::PdTypeLaw(const LearningSetup& setup) : lead_(setup.lead), q_(setup.q) {
   coeffs_[0] = setup.coeffs[0];
   coeffs_[1] = setup.coeffs[1];
 }
 
 void PdTypeLaw::update(int axis, const double* l, const double* e, std::size_t n,
                        double* next) const {
-  if (pin_ends_)
-    position_learning_update(l, e, n, lead_, coeffs_[axis], q_, next);
-  else
-    learning_update(l, e, n, lead_, coeffs_[axis], q_, next);
+  learning_update(l, e, n, lead_, coeffs_[axis], q_, next);
 }
 
 void LearningLaw::update_axes(const Tables& l, const std::array<const double*, 2>& e,
@@ -43,13 +39,14 @@ LearningStep::LearningStep(const TrialRunner& runner, const LearningSetup& setup
     require(setup_.master_ref_positions.size() == n, "learning step: the PDILC setup was resolved ",
             "for ", setup_.master_ref_positions.size(), " samples, the trajectory has ", n);
     master_applied_.resize(n);
-    master_cells_.resize(n);
+    master_entries_.resize(n);
+    const PositionTable view = setup_.table_view(nullptr);
     for (std::size_t k = 0; k < n; ++k)
-      master_cells_[k] = setup_.grid.cell(setup_.master_ref_positions[k]);
+      master_entries_[k] = view.entry(k, setup_.master_ref_positions[k]);
   }
 }
 
-std::size_t LearningStep::table_size(int) const { return setup_.grid_points; }
+std::size_t LearningStep::table_size(int) const { return setup_.table_size(); }
 
 Tables LearningStep::zero_tables() const {
   return {std::vector<double>(table_size(0), 0.0), std::vector<double>(table_size(1), 0.0)};
@@ -72,37 +69,59 @@ void LearningStep::run_trial(const Tables* tables, TrialTrace& trace, ContourMod
   if (tables) {
     const double* table = (*tables)[master].data();
     for (std::size_t k = 0; k < master_applied_.size(); ++k)
-      master_applied_[k] = table[master_cells_[k]];
+      master_applied_[k] = table[master_entries_[k]];
   }
-  runner_.run_position(master, tables ? master_applied_.data() : nullptr, setup_.grid,
-                       tables ? (*tables)[slave].data() : nullptr, setup_.architecture, trace,
-                       contour, trial);
+  runner_.run_position(master, tables ? master_applied_.data() : nullptr,
+                       setup_.table_view(tables ? (*tables)[slave].data() : nullptr),
+                       setup_.architecture, trace, contour, trial);
 }
 
 void LearningStep::update(const Tables& tables, const TrialTrace& trace, Tables& next) {
-  const std::size_t n = runner_.size(), M = setup_.grid_points;
-  const int master = setup_.master;
-  std::array<const double*, 2> e{};
+  if (!pdilc_) {
+    std::array<const double*, 2> e{};
+    for (int a = 0; a < 2; ++a) {
+      e[a] = (a == 0 ? trace.x : trace.y).seen_e().data();
+      next[a].resize(tables[a].size());
+    }
+    law_->update_axes(tables, e, next);
+    return;
+  }
+  // PDILC: the PD-type law per part of each table (learning_setup.hpp).
+  const LearningSetup& s = setup_;
+  const std::size_t n = runner_.size(), M = s.grid_points, before = s.rest_before;
+  const int master = s.master;
   for (int a = 0; a < 2; ++a) {
     const AxisTrace& at = a == 0 ? trace.x : trace.y;
-    e[a] = at.seen_e().data();
-    if (pdilc_ && a == master) {
+    std::vector<double>& g = err_grid_[a];
+    if (a == master) {
       // Master error at the passages of its reference (its table is indexed by x_d).
-      sample_at_crossings(setup_.master_ref_crossings, at.seen_e().data(), err_grid_[a].data());
-      e[a] = err_grid_[a].data();
-    } else if (pdilc_) {
+      sample_at_crossings(s.master_ref_crossings, at.seen_e().data(), g.data());
+    } else {
       // Slave error in the position domain: the contour at the node minus the slave output at
-      // the moment the measured master passes the node.
+      // the moment the measured master passes the node (from the master's last sample at rest).
       const AxisTrace& tm = master == 0 ? trace.x : trace.y;
-      std::vector<double>& g = err_grid_[a];
-      find_crossings(setup_.grid, tm.seen_y().data(), n, slave_crossings_);
+      find_crossings(s.grid, tm.seen_y().data(), n, slave_crossings_, before > 0 ? before - 1 : 0);
       sample_at_crossings(slave_crossings_, at.seen_y().data(), g.data());
-      for (std::size_t i = 0; i < M; ++i) g[i] = setup_.slave_ref_nodes[i] - g[i];
-      e[a] = g.data();
+      for (std::size_t i = 0; i < M; ++i) g[i] = s.slave_ref_nodes[i] - g[i];
     }
-    next[a].resize(M);
+    const double* l = tables[a].data();
+    next[a].resize(tables[a].size());
+    double* out = next[a].data();
+    const double* e = at.seen_e().data();  // time errors, for the rests
+    if (s.ends == PdilcEnds::pinned) {
+      position_learning_update(l, g.data(), M, s.lead, s.coeffs[a], s.q, out);
+      continue;
+    }
+    // The hybrid table: the rest before the move learns in time (from the errors up to those
+    // at the start of the move), the cells in position, the rest after it in time.
+    segment_learning_update(l, e, before, n, s.lead, s.time_coeffs[a], s.q_before, out);
+    learning_update(l + before, g.data(), M, s.lead, s.coeffs[a], s.q, out + before);
+    if (s.rest_after > 0) {
+      const std::size_t ke = s.rest_after_start();
+      learning_update(l + before + M, e + ke, s.rest_after, s.lead, s.time_coeffs[a], s.q_after,
+                      out + before + M);
+    }
   }
-  law_->update_axes(tables, e, next);
 }
 
 void LearningStep::apply(const Tables& tables, Tables& next, TrialTrace& trace, ContourMode contour,

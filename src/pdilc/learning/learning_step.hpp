@@ -40,7 +40,9 @@ class LearningLaw {
 };
 
 // The PD-type law of eqs. (5), (17)-(20) with the setup's coefficients, lead and Q
-// (learning_update()); for PDILC with the end nodes pinned (position_learning_update()).
+// (learning_update()), for a time-indexed table. PDILC's tables (LearningStep) apply the same
+// law per part: the time-indexed rests with the coefficients of h = Ts, the position cells with
+// those of h = Δx (or, pinned, position_learning_update()).
 class PdTypeLaw : public LearningLaw {
  public:
   explicit PdTypeLaw(const LearningSetup& setup);
@@ -52,7 +54,6 @@ class PdTypeLaw : public LearningLaw {
   LearningCoefficients coeffs_[2];
   int lead_ = 1;
   QFilter q_;
-  bool pin_ends_ = false;
 };
 
 // The map of one setup on one runner (both copied: cheap, the trajectory is shared). A
@@ -65,6 +66,7 @@ class LearningStep {
 
   const TrialRunner& runner() const { return runner_; }
   const LearningSetup& setup() const { return setup_; }
+  // The law (PDILC: the PD-type law, applied per part of its tables: see update()).
   const LearningLaw& law() const { return *law_; }
   std::size_t table_size(int axis) const;  // entries of each axis' table
   Tables zero_tables() const;              // feedback only
@@ -84,10 +86,11 @@ class LearningStep {
   LearningSetup setup_;
   std::shared_ptr<const LearningLaw> law_;
   bool pdilc_ = false;
-  // PDILC scratch: the master's table looked up at its reference, the cell of the master
-  // reference at each sample (the same in every trial), the slave's crossings of this trial.
+  // PDILC scratch: the master's table looked up at its reference, the table entry the master
+  // reference reads at each sample (the same in every trial), the slave's crossings of this
+  // trial.
   std::vector<double> master_applied_;
-  std::vector<std::size_t> master_cells_;
+  std::vector<std::size_t> master_entries_;
   Crossings slave_crossings_;
   std::vector<double> err_grid_[2];
 };

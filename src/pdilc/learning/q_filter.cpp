@@ -236,7 +236,7 @@ void QFilter::apply(const double* in, std::size_t n, double* out) const {
     s0[d] = a, t[d] = b;
   }
   if (in != out) std::copy(in, in + n, out);
-  sweep(sections_, s0, out, n, false);  // F, from the state the front padding leaves
+  sweep(sections_, s0, out, n, false);   // F, from the state the front padding leaves
   for (std::size_t d = 0; d < dim; ++d)  // T = M S_n + (the end padding's input)
     for (std::size_t u = 0; u < dim; ++u) t[d] += E.M[d * dim + u] * s0[u];
   sweep(sections_, t, out, n, true);  // F^T, from the state the end padding leaves

@@ -134,9 +134,10 @@ void TrialRunner::run(const double* lx, const double* ly, Architecture arch, Tri
   finish(out, contour);
 }
 
-void TrialRunner::run_position(int master, const double* master_l, const PositionGrid& grid,
-                               const double* slave_table, Architecture arch, TrialTrace& out,
-                               ContourMode contour, int trial) const {
+void TrialRunner::run_position(int master, const double* master_l, const PositionTable& slave_view,
+                               Architecture arch, TrialTrace& out, ContourMode contour,
+                               int trial) const {
+  const double* slave_table = slave_view.table;
   const int slave = 1 - master;
   AxisTrace& tm = master == 0 ? out.x : out.y;
   AxisTrace& ts = master == 0 ? out.y : out.x;
@@ -151,8 +152,7 @@ void TrialRunner::run_position(int master, const double* master_l, const Positio
     PositionCoupling c;
     if (slave_table) {
       ts.l.resize(n);
-      c.grid = &grid;
-      c.table = slave_table;
+      c.table = slave_view;
       c.learned = ts.l.data();
       if (arch == Architecture::serial) {
         ts.scratch.resize(n);
@@ -172,7 +172,7 @@ void TrialRunner::run_position(int master, const double* master_l, const Positio
     std::vector<double> ls;  // the slave's lookup (the slow integrator: an allocation is noise)
     if (slave_table) {
       ls.resize(n);
-      lookup_position_table(grid, slave_table, tm.seen_y().data(), n, ls.data());
+      lookup_position_table(slave_view, tm.seen_y().data(), n, ls.data());
     }
     run_axis(slave, slave_table ? ls.data() : nullptr, arch, ts, trial);
   }

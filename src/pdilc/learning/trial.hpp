@@ -54,11 +54,11 @@ class TrialRunner {
            ContourMode contour = ContourMode::per_sample, int trial = 0) const;
   // Runs one PDILC trial: the master (axis `master`) receives `master_l` (its table already
   // looked up at its reference positions); the slave's learned signal at each sample k is
-  // slave_table[grid.cell(measured master at k)] (causal). With both axes on the exact path the
-  // two loops run in one pass; the result is the same as running the master, looking up, then
-  // running the slave.
-  void run_position(int master, const double* master_l, const PositionGrid& grid,
-                    const double* slave_table, Architecture arch, TrialTrace& out,
+  // slave.at(k, measured master at k) (causal; slave.table == nullptr: none). With both axes on
+  // the exact path the two loops run in one pass; the result is the same as running the master,
+  // looking up, then running the slave.
+  void run_position(int master, const double* master_l, const PositionTable& slave,
+                    Architecture arch, TrialTrace& out,
                     ContourMode contour = ContourMode::per_sample, int trial = 0) const;
   // Runs one axis alone (the master, which depends on nothing else).
   void run_axis(int axis, const double* l, Architecture arch, AxisTrace& out, int trial = 0) const;

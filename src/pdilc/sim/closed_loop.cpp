@@ -55,7 +55,7 @@ struct Coupler {
   const PositionCoupling& c;
   const double* master;
   inline void operator()(std::size_t k) const {
-    const double v = c.table[c.grid->cell(master[k])];
+    const double v = c.table.at(k, master[k]);
     c.learned[k] = v;
     if (c.r_pid) c.r_pid[k] = c.ref[k] + v;
   }

@@ -38,12 +38,11 @@ struct AxisRun {
   double* u;
   Sensor sensor{};
 };
-// PDILC's coupling of a slave to its master within one sample: value = table[grid.cell(m(k))]
-// with m the master's measured output (a's ym, or y without a sensor); the slave's learned
-// signal l(k) = value, and in the serial architecture its reference r_pid(k) = ref(k) + value.
+// PDILC's coupling of a slave to its master within one sample: value = table.at(k, m(k)) with
+// m the master's measured output (a's ym, or y without a sensor); the slave's learned signal
+// l(k) = value, and in the serial architecture its reference r_pid(k) = ref(k) + value.
 struct PositionCoupling {
-  const PositionGrid* grid = nullptr;
-  const double* table = nullptr;
+  PositionTable table;
   double* learned = nullptr;    // receives l(k) (b's uff in the parallel architecture)
   const double* ref = nullptr;  // serial: b's true reference ...
   double* r_pid = nullptr;      // ... and the reference its PID sees (b's r)

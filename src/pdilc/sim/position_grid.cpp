@@ -27,29 +27,38 @@ PositionGrid PositionGrid::covering(double x_begin, double x_end, double dx) {
   return g;
 }
 
+void lookup_position_table(const PositionTable& table, const double* master, std::size_t n,
+                           double* out) {
+  for (std::size_t k = 0; k < n; ++k) out[k] = table.at(k, master[k]);
+}
+
 void lookup_position_table(const PositionGrid& grid, const double* table, const double* master,
                            std::size_t n, double* out) {
   for (std::size_t k = 0; k < n; ++k) out[k] = table[grid.cell(master[k])];
 }
 
-Crossings find_crossings(const PositionGrid& grid, const double* master, std::size_t n) {
+Crossings find_crossings(const PositionGrid& grid, const double* master, std::size_t n,
+                         std::size_t first) {
   Crossings c;
-  find_crossings(grid, master, n, c);
+  find_crossings(grid, master, n, c, first);
   return c;
 }
 
-void find_crossings(const PositionGrid& grid, const double* master, std::size_t n, Crossings& c) {
-  require(n >= 1, "find_crossings: expected at least one sample");
+void find_crossings(const PositionGrid& grid, const double* master, std::size_t n, Crossings& c,
+                    std::size_t first) {
+  require(n >= 1 && first < n, "find_crossings: expected at least one sample from sample ", first,
+          " (got ", n, ")");
   c.k_lo.resize(grid.nodes), c.k_hi.resize(grid.nodes), c.w.resize(grid.nodes);
   std::size_t i = 0;
   const double tol = 1e-9 * grid.dx;
+  const auto k0 = static_cast<std::uint32_t>(first);
   // Nodes already passed at the first sample.
-  while (i < grid.nodes && grid.node(i) <= master[0] + tol) {
-    c.k_lo[i] = c.k_hi[i] = 0, c.w[i] = 1.0;
+  while (i < grid.nodes && grid.node(i) <= master[first] + tol) {
+    c.k_lo[i] = c.k_hi[i] = k0, c.w[i] = 1.0;
     ++i;
   }
-  double running_max = master[0];
-  for (std::size_t k = 1; k < n && i < grid.nodes; ++k) {
+  double running_max = master[first];
+  for (std::size_t k = first + 1; k < n && i < grid.nodes; ++k) {
     // First passage: only a new maximum of the master can pass a node. Every node left is
     // above the running maximum, and master[k-1] <= running maximum, so [k-1, k] brackets it.
     if (master[k] <= running_max) continue;

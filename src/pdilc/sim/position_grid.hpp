@@ -41,7 +41,29 @@ struct PositionGrid {
   }
 };
 
-// Φ: out[k] = table[grid.cell(master[k])] for k < n.
+// A learned table over the grid whose ends may be indexed by time (PDILC's rests): entries
+// [0, k_start) act at samples 0 .. k_start - 1 (before the master's reference moves), the next
+// grid.nodes entries are the position cells, looked up at the master's position, and the
+// entries after them act at samples k_end, k_end + 1, ... (after the master's reference has
+// stopped). k_start = 0 and k_end = never: the plain position table.
+struct PositionTable {
+  static constexpr std::size_t kNever = static_cast<std::size_t>(-1);
+  const PositionGrid* grid = nullptr;
+  const double* table = nullptr;  // nullptr: no table
+  std::size_t k_start = 0, k_end = kNever;
+  // The entry that acts at sample k with the master at `master` [µm].
+  std::size_t entry(std::size_t k, double master) const {
+    if (k < k_start) return k;
+    if (k >= k_end) return k_start + grid->nodes + (k - k_end);
+    return k_start + grid->cell(master);
+  }
+  double at(std::size_t k, double master) const { return table[entry(k, master)]; }
+};
+
+// Φ: out[k] = table.at(k, master[k]) for k < n.
+void lookup_position_table(const PositionTable& table, const double* master, std::size_t n,
+                           double* out);
+// The plain position table: out[k] = table[grid.cell(master[k])].
 void lookup_position_table(const PositionGrid& grid, const double* table, const double* master,
                            std::size_t n, double* out);
 
@@ -51,11 +73,14 @@ struct Crossings {
   std::size_t unreached = 0;              // nodes the master never reached (use the last sample)
 };
 
-// Ψ: first passage of each node by `master` (n samples). A node at or below master[0] is
-// passed at sample 0; a node never reached takes the last sample and counts as unreached.
-Crossings find_crossings(const PositionGrid& grid, const double* master, std::size_t n);
+// Ψ: first passage of each node by `master` (n samples) from sample `first` on. A node at or
+// below master[first] is passed at sample `first`; a node never reached takes the last sample
+// and counts as unreached.
+Crossings find_crossings(const PositionGrid& grid, const double* master, std::size_t n,
+                         std::size_t first = 0);
 // The same into `out`, reusing its storage (the learning loop, once per trial).
-void find_crossings(const PositionGrid& grid, const double* master, std::size_t n, Crossings& out);
+void find_crossings(const PositionGrid& grid, const double* master, std::size_t n, Crossings& out,
+                    std::size_t first = 0);
 // out[i] = s at the passage of node i.
 void sample_at_crossings(const Crossings& c, const double* signal, double* out);
 

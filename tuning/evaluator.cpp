@@ -8,6 +8,7 @@
 #include "pdilc/analysis/convergence.hpp"
 #include "pdilc/analysis/sensitivity.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/learning/learning_limit.hpp"
 
 namespace pdilc {
 
@@ -129,14 +130,25 @@ LearningSettings Evaluator::learning_settings(const TuneCandidate& c) const {
   return ls;
 }
 
-LearningRun Evaluator::run(const TuneCandidate& c, LearningSetup* setup_out, int iterations) const {
+LearningRun Evaluator::run(const TuneCandidate& c, LearningSetup* setup_out, int iterations,
+                           const RunOptions& options) const {
   const Stage st = stage_with(c);
   LearningSettings ls = learning_settings(c);
   if (iterations > 0) ls.iterations = iterations;
   const LearningSetup setup = resolve_learning(st, trajectory_, ls);
   const TrialRunner runner(st, trajectory_, Integrator::exact);
   if (setup_out) *setup_out = setup;
-  return run_learning(runner, setup);
+  return run_learning(runner, setup, options);
+}
+
+LearningLimit Evaluator::limit(const TuneCandidate& c, double rho) const {
+  Stage quiet = stage_with(c);  // the limit is of the noise-free iteration
+  for (int a = 0; a < 2; ++a) quiet.axis(a).measurement = Measurement{};
+  const LearningSetup setup = resolve_learning(quiet, trajectory_, learning_settings(c));
+  LearningStep step(TrialRunner(quiet, trajectory_, Integrator::exact), setup);
+  LearningLimit lim = converged_limit(step);
+  lim.rho = rho;
+  return lim;
 }
 
 Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
@@ -187,6 +199,7 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
     ao.spectral_radius = triangular;
     ao.norm2_tolerance = 1e-5;
     ao.norm2_max_applications = 120;
+    double plant_rho[2] = {0.0, 0.0};
     for (int a = 0; a < 2; ++a) {
       const AxisConvergence conv = analyze_axis(loops[a], setup, a, n, ao);
       double mono = std::isfinite(conv.norm2) ? conv.norm2 * (1.0 + conv.norm2_rel_accuracy) : 10.0;
@@ -194,6 +207,7 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       const double rho = std::isfinite(rho_value) ? rho_value : 10.0;
       if (conv.toeplitz && conv.freq_valid && std::isfinite(conv.freq_sup))
         mono = std::min(mono, conv.freq_sup);
+      plant_rho[a] = rho;
       k.rho[a] = std::max(k.rho[a], rho);
       k.norm2[a] = std::max(k.norm2[a], conv.norm2);
       k.freq_sup[a] = std::max(k.freq_sup[a], conv.freq_valid ? conv.freq_sup : 0.0);
@@ -201,35 +215,75 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       k.g[2 + a] = std::max(k.g[2 + a], rho - (1.0 - S.rho_margin));
       k.g[4 + a] = std::max(k.g[4 + a], mono - (1.0 - S.monotonic_margin));
     }
-    // J learning iterations on the scenario.
     const Stage st = stage_with(c, p);
-    const TrialRunner runner(st, trajectory_, Integrator::exact);
-    RunOptions ro;
-    ro.contour_each_iteration = S.weight_speed > 0.0;
-    ro.keep_first_trial = false;
-    const LearningRun run = run_learning(runner, setup, ro);
-    ev.simulated = true;
     double objective = penalty_;
-    if (run.status == RunStatus::completed) {
-      const auto& f = run.final_record();
-      objective = f.rms_contour + S.weight_axes * (f.rms_x + f.rms_y);
-      if (S.weight_speed > 0.0) {
-        double mean = 0.0;
-        for (const auto& h : run.history) mean += h.rms_contour;
-        objective += S.weight_speed * mean / static_cast<double>(run.history.size());
+    double peak[2] = {0.0, 0.0};
+    if (S.objective.kind == ObjectiveKind::converged) {
+      // The learning limit, where learning reaches it (rho < 1 on both axes of this plant);
+      // a fixed point learning never reaches is never an objective value: the penalty.
+      const double rho_p = std::max(plant_rho[0], plant_rho[1]);
+      if (rho_p < 1.0) {
+        Stage quiet = st;  // the limit is of the noise-free iteration
+        for (int a = 0; a < 2; ++a) quiet.axis(a).measurement = Measurement{};
+        LearningStep step(TrialRunner(quiet, trajectory_, Integrator::exact), setup);
+        LimitOptions lo;
+        lo.keep_trial = false;
+        const LearningLimit lim = converged_limit(step, lo);
+        ev.simulated = true;
+        ev.trial_maps += lim.trial_maps;
+        if (lim.solved) {
+          objective = lim.rms_contour + S.weight_axes * (lim.rms_x + lim.rms_y);
+          if (p == 0) {
+            ev.rms_x = lim.rms_x, ev.rms_y = lim.rms_y, ev.rms_contour = lim.rms_contour;
+            ev.limit_reached = true;
+          }
+          objective = std::min(objective, penalty_);
+          for (int a = 0; a < 2; ++a) peak[a] = lim.u_peak[a];
+        } else {
+          ev.diverged = true;
+        }
       }
-      if (p == 0) ev.rms_x = f.rms_x, ev.rms_y = f.rms_y, ev.rms_contour = f.rms_contour;
-      objective = std::min(objective, penalty_);
     } else {
-      ev.diverged = true;
+      // J learning iterations on the scenario.
+      const TrialRunner runner(st, trajectory_, Integrator::exact);
+      RunOptions ro;
+      ro.contour_each_iteration = S.weight_speed > 0.0 || S.objective.kind == ObjectiveKind::mean;
+      ro.keep_first_trial = false;
+      const LearningRun run = run_learning(runner, setup, ro);
+      ev.simulated = true;
+      if (run.status == RunStatus::completed) {
+        const auto& f = run.final_record();
+        // mean:J: the mean over the iterations 1..J of the contour (and axes) RMS.
+        double cx = f.rms_contour, xx = f.rms_x, yy = f.rms_y;
+        if (S.objective.kind == ObjectiveKind::mean) {
+          cx = xx = yy = 0.0;
+          std::size_t count = 0;
+          for (const auto& h : run.history) {
+            if (h.iteration < 1) continue;
+            cx += h.rms_contour, xx += h.rms_x, yy += h.rms_y, ++count;
+          }
+          if (count > 0) cx /= count, xx /= count, yy /= count;
+        }
+        objective = cx + S.weight_axes * (xx + yy);
+        if (S.weight_speed > 0.0) {
+          double mean = 0.0;
+          for (const auto& h : run.history) mean += h.rms_contour;
+          objective += S.weight_speed * mean / static_cast<double>(run.history.size());
+        }
+        if (p == 0) ev.rms_x = f.rms_x, ev.rms_y = f.rms_y, ev.rms_contour = f.rms_contour;
+        objective = std::min(objective, penalty_);
+      } else {
+        ev.diverged = true;
+      }
+      for (int a = 0; a < 2; ++a)
+        for (double u : (a == 0 ? run.last.x.u : run.last.y.u))
+          peak[a] = std::max(peak[a], std::abs(u));
     }
     worst_objective = std::max(worst_objective, std::isfinite(objective) ? objective : penalty_);
     for (int a = 0; a < 2; ++a) {
-      double peak = 0.0;
-      for (double u : (a == 0 ? run.last.x.u : run.last.y.u)) peak = std::max(peak, std::abs(u));
-      k.u_peak[a] = std::max(k.u_peak[a], peak);
+      k.u_peak[a] = std::max(k.u_peak[a], peak[a]);
       if (S.u_bound[a] > 0.0)
-        k.g[6 + a] = std::max(k.g[6 + a], peak / S.u_bound[a] - (1.0 - S.u_margin));
+        k.g[6 + a] = std::max(k.g[6 + a], peak[a] / S.u_bound[a] - (1.0 - S.u_margin));
     }
   }
   ev.objective = all_stable ? worst_objective : penalty_;

@@ -1,13 +1,15 @@
 #pragma once
 // One evaluation of the tuner's objective and constraints at a candidate: the feedback loops'
 // stability and sensitivity peaks, the learning iteration's convergence analysis (eq. (23),
-// the 2-norm, the frequency-domain bound), and J learning iterations on the scenario. Every
+// the 2-norm, the frequency-domain bound), and the objective's run on the scenario: the learning
+// limit (where rho < 1), or J learning iterations. Every
 // value is finite: an unstable or diverging point gets a large finite penalty, so nothing but
 // numbers ever reaches NLopt. Immutable; evaluate() is thread-safe.
 #include <string>
 #include <vector>
 
 #include "pdilc/geometry/trajectory.hpp"
+#include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/learning/learning_run.hpp"
 #include "pdilc/sim/closed_loop.hpp"
 #include "pdilc/tuning/tune_candidate.hpp"
@@ -35,9 +37,13 @@ struct Evaluation {
   TuneCandidate candidate;
   double objective = 0.0;  // finite always
   ConstraintValues constraints;
-  double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;  // after J iterations [µm]
-  bool simulated = false;  // false: rejected before simulation (unstable loop)
-  bool diverged = false;
+  // The objective's run on the nominal plant [µm]: the learning limit (converged), or after J
+  // iterations (at:J, mean:J).
+  double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;
+  bool limit_reached = false;  // converged: the limit was found and learning reaches it
+  int trial_maps = 0;          // converged: trials the limit took (all plants)
+  bool simulated = false;      // false: rejected before simulation (unstable loop)
+  bool diverged = false;       // the run diverged, or (converged) the limit was not found
   double seconds = 0.0;
   bool feasible() const { return constraints.feasible(); }
   bool better_than(const Evaluation& o) const;  // feasible first, then objective / violation
@@ -50,8 +56,11 @@ class Evaluator {
   Evaluation evaluate(const TuneCandidate& c) const;
   // The full learning run of a candidate on the nominal plant (reports, configs); iterations > 0:
   // that many instead of the settings' J.
-  LearningRun run(const TuneCandidate& c, LearningSetup* setup_out = nullptr,
-                  int iterations = 0) const;
+  LearningRun run(const TuneCandidate& c, LearningSetup* setup_out = nullptr, int iterations = 0,
+                  const RunOptions& options = {}) const;
+  // The learning limit of a candidate on the nominal plant (noise-free), marked reached when
+  // rho < 1 (rho: the candidate's spectral radius, or its bound, from evaluate()).
+  LearningLimit limit(const TuneCandidate& c, double rho) const;
   LearningSettings learning_settings(const TuneCandidate& c) const;
   Stage stage_with(const TuneCandidate& c, std::size_t plant = 0) const;
   const Trajectory& trajectory() const { return trajectory_; }

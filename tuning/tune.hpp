@@ -5,10 +5,12 @@
 #include <atomic>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "pdilc/analysis/convergence.hpp"
+#include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/tuning/search.hpp"
 #include "pdilc/tuning/tuned_config.hpp"
 
@@ -25,8 +27,18 @@ struct TuneRequest {
 struct TuneOutcome {
   TuneSettings settings;  // as run: with the resolved control-effort bounds
   SearchResult search;
-  Evaluation baseline;  // the stage's gains, parallel, Q = none, m = 1
-  LearningRun baseline_run, tuned_run;
+  Evaluation baseline;  // the stage's gains, parallel, Q = lowpass:2:1, m = 1
+  Evaluation literal;   // the same with Q = none (the literal reading: never converges)
+  LearningRun baseline_run, tuned_run;  // J iterations
+  // The converged values: the learning limits (not reached where rho >= 1), and the
+  // verification runs until settled (or 20 000 iterations) that check them.
+  LearningLimit baseline_limit, tuned_limit;
+  LearningRun baseline_verification, tuned_verification;
+  // |verification - limit| / limit of the tuned contour RMS, and the warning over 1 %.
+  double verification_disagreement() const;
+  std::string verification_summary() const;
+  // Iterations until the contour RMS stays within 5 % of the limit (nullopt: never).
+  static std::optional<int> iterations_to_limit(const LearningRun& run, const LearningLimit& lim);
   // Beyond the budget (TuneSettings::long_run_iterations; empty histories when not run): the
   // same two controllers over the longer run, and what it shows.
   LearningRun baseline_long, tuned_long;
@@ -39,8 +51,11 @@ struct TuneOutcome {
   std::string summary() const;
 };
 
-// The paper's-gains candidate: the stage's feedback and learning gains, parallel, Q = none, m = 1.
+// The paper's-gains candidate in the paper-compatible reading: the stage's feedback and learning
+// gains, parallel, m = 1, Q = lowpass:2:1 (zero-phase Butterworth, 2nd order, 1 Hz).
 TuneCandidate baseline_candidate(const Stage& stage);
+// The literal reading: the same with Q = none.
+TuneCandidate literal_candidate(const Stage& stage);
 
 // Throws pdilc::Error for bad settings, a time budget shorter than one evaluation, or when no
 // evaluated point is feasible (naming the constraint).

@@ -56,6 +56,8 @@ void read_stddev(const std::string& file, std::vector<double>& num, std::vector<
 TuneSettings TuneScenario::resolved_settings() const {
   TuneSettings s = settings;
   s.controller = parse_controller(controller);
+  s.objective = TuneObjective::parse(objective, LearningSettings::kMaxIterations);
+  if (s.objective.kind != ObjectiveKind::converged) s.iterations = s.objective.iterations;
   s.architectures = parse_architectures(architectures);
   s.leads = parse_leads(leads, "--leads");
   s.validate();
@@ -68,35 +70,12 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
   const TomlTable root(doc, "");
   root.allow_only({"tune"});
   const TomlTable t = root.table("tune");
-  t.allow_only({"stage",
-                "trajectory",
-                "axis_x",
-                "axis_y",
-                "controller",
-                "iterations",
-                "long_run",
-                "free",
-                "fix",
-                "architectures",
-                "leads",
-                "q_order",
-                "weight_axes",
-                "weight_speed",
-                "ms_max",
-                "rho_margin",
-                "monotonic_margin",
-                "u_max",
-                "u_auto_factor",
-                "u_margin",
-                "seed",
-                "global_points",
-                "local_starts",
-                "max_evals",
-                "max_time_s",
-                "threads",
-                "robust",
-                "robust_plants",
-                "out"});
+  t.allow_only({"stage",         "trajectory", "axis_x",           "axis_y",        "controller",
+                "objective",     "iterations", "long_run",         "free",          "fix",
+                "architectures", "leads",      "q_order",          "weight_axes",   "weight_speed",
+                "ms_max",        "rho_margin", "monotonic_margin", "u_max",         "u_auto_factor",
+                "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
+                "max_time_s",    "threads",    "robust",           "robust_plants", "out"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -152,6 +131,11 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
       probe.validate();
     });
     if (take("controller")) sc.controller = c;
+  }
+  if (t.has("objective")) {
+    const std::string v = t.string_or("objective", "");
+    at_key("objective", [&] { (void)TuneObjective::parse(v, LearningSettings::kMaxIterations); });
+    if (take("objective")) sc.objective = v;
   }
   if (t.has("architectures")) {
     const std::string v = list("architectures");

@@ -17,13 +17,15 @@ struct TuneScenario {
   std::string trajectory = "triangle";  // triangle | parabola | FILE.csv
   std::string axis_x, axis_y;           // identified axis files replacing a plant (optional)
   std::string controller = "pdilc";     // tdilc | pdilc
+  std::string objective = "converged";  // converged | at:J | mean:J (TuneObjective)
   std::string architectures = "parallel,serial";  // enumerated, comma-separated
   std::string leads = "1";                        // enumerated leads m, comma-separated
   std::vector<std::string> free, fix;             // "NAME=LO:HI[:log]", "NAME=VALUE"
   TuneSettings settings;                          // controller, architectures, leads: see above
   std::string out = "report/tune";                // report directory
 
-  // The settings with the controller, architectures and leads parsed; throws naming the option.
+  // The settings with the controller, objective (at:J and mean:J set the iterations J),
+  // architectures and leads parsed; throws naming the option.
   TuneSettings resolved_settings() const;
 };
 

@@ -5,12 +5,17 @@
 
 #include "pdilc/learning/learning_setup.hpp"
 #include "pdilc/sim/architecture.hpp"
+#include "pdilc/tuning/tune_objective.hpp"
 
 namespace pdilc {
 
 struct TuneSettings {
   ControllerKind controller = ControllerKind::pdilc;
-  int iterations = 100;  // J: the objective is the contour RMS after J iterations
+  // What is minimised (tune_objective.hpp): the learning limit's contour RMS by default.
+  TuneObjective objective;
+  // J: the iterations of at:J / mean:J; with the converged objective, the budget at which the
+  // report also shows the value (and the paper's gains' value) after J iterations.
+  int iterations = 100;
   // After the search, the tuned and the paper's gains run this many iterations (-1: 10 J; 0: not
   // at all) to show what happens beyond the budget J, which the objective does not see: with
   // sigma close to 1 the learning is still moving at J, and the contour error can rise again.
@@ -18,8 +23,9 @@ struct TuneSettings {
   int long_run_length() const {
     return long_run_iterations < 0 ? 10 * iterations : long_run_iterations;
   }
-  // Objective = RMS contour(J) + weight_axes (RMS x(J) + RMS y(J)) + weight_speed mean_j RMS
-  // contour(j).
+  // Objective = RMS contour + weight_axes (RMS x + RMS y), of the limit (converged) or after J
+  // iterations (at:J, mean:J: averaged over 1..J), + weight_speed mean_j RMS contour(j) (at:J,
+  // mean:J only).
   double weight_axes = 0.0;
   double weight_speed = 0.0;
   // Constraints, each with a margin.

@@ -38,7 +38,12 @@ void add_tune_command(CLI::App& app) {
   TuneSettings& s = sc.settings;
   add_scenario_options(sub, sc.stage, sc.trajectory, sc.axis_x, sc.axis_y);
   sub->add_option("--controller", sc.controller, "tdilc | pdilc")->capture_default_str();
-  sub->add_option("--iterations", s.iterations, "J: learning iterations of the objective")
+  sub->add_option("--objective", sc.objective,
+                  "converged (the learning limit's contour RMS) | at:J (after J iterations) | "
+                  "mean:J (mean over iterations 1..J)")
+      ->capture_default_str();
+  sub->add_option("--iterations", s.iterations,
+                  "J at which the report also shows the values (at:J / mean:J set it)")
       ->capture_default_str();
   sub->add_option("--long-run", s.long_run_iterations,
                   "after the search, run the tuned and the paper's gains this many iterations "

@@ -88,7 +88,7 @@ int run_demo(const std::string& out_dir, std::ostream& out, const DemoOptions& o
     md2 << "### " << s.name << " (paper: " << s.paper_source << ")\n\n"
         << format_reproduce_table(s) << "\n";
     if (s.has_variant)
-      md2 << "The same gains with the learning stabilised (our choice, not the paper's):\n\n"
+      md2 << "The same gains in the paper-compatible reading (Q = lowpass:2:1):\n\n"
           << format_reproduce_table(s, true) << "\n";
   }
   out << md2.str();

@@ -204,6 +204,12 @@ nlohmann::json reproduce_to_json(const ReproduceResult& r) {
       sj["variant"] = {{"q", r.settings.variant_q},
                        {"tdilc", outcome_json(s.variant_tdilc)},
                        {"pdilc", outcome_json(s.variant_pdilc)}};
+    // The two readings of the paper's Q by name: the literal one (Q = none) and the low-pass.
+    if (r.settings.q.kind == QFilterSpec::Kind::identity)
+      sj["literal"] = {
+          {"q", "none"}, {"tdilc", outcome_json(s.tdilc)}, {"pdilc", outcome_json(s.pdilc)}};
+    if (s.has_variant && r.settings.variant_q.rfind("lowpass", 0) == 0)
+      sj["lowpass"] = sj["variant"];
     sj["paper"] = {
         {"source", s.paper_source},
         {"fb",
@@ -306,16 +312,18 @@ std::string write_reproduce_report(const Stage& stage, const ReproduceResult& r,
       md << "\nIn words (TDILC, axis x): " << s.tdilc.convergence.axes[0].explanation
          << "\n\nIn words (PDILC, axis y): " << s.pdilc.convergence.axes[1].explanation << "\n";
     if (s.has_variant) {
-      md << "\n### A stabilised variant (our choice, not the paper's)\n\nThe same gains with Q = "
-         << s.variant_tdilc.setup.q.spec().to_string()
-         << ": the forgetting factor pulls the iteration's spectral radius below 1 (see the table "
-            "above).\n\n"
+      md << "\n### The same gains with Q = " << s.variant_tdilc.setup.q.spec().to_string()
+         << "\n\nThe paper calls its Q \"a filter\" and does not specify it; a zero-phase "
+            "low-pass (lowpass:2:1, the default here) is the paper-compatible reading: it pulls "
+            "the "
+            "iteration's spectral radius below 1 on the finite trial (see the table above), where "
+            "the literal reading (Q = none) diverges.\n\n"
          << format_reproduce_table(s, true) << "\n";
       const double t = s.variant_tdilc.run.final_record().rms_contour,
                    p = s.variant_pdilc.run.final_record().rms_contour;
-      md << "- With the learning stabilised, PDILC ends " << (p < t ? "below" : "above")
-         << " TDILC in contour RMS (" << format_number("%.2f", p) << " against "
-         << format_number("%.2f", t) << " µm); the paper reports PDILC below TDILC.\n";
+      md << "- With this Q, PDILC ends " << (p < t ? "below" : "above") << " TDILC in contour RMS ("
+         << format_number("%.2f", p) << " against " << format_number("%.2f", t)
+         << " µm); the paper reports PDILC below TDILC.\n";
     }
     md << "\n";
     const std::string base = dir + "/" + s.name;

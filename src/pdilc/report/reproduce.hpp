@@ -20,9 +20,10 @@ struct ReproduceSettings {
   Architecture architecture = Architecture::parallel;  // Fig. 4
   std::vector<std::string> scenarios{"triangle", "parabola"};
   int threads = 2;
-  // A second, stabilised run of both learning controllers with this Q (our choice, not the
-  // paper's; none: skip). It shows what the same gains do once the learning converges.
-  std::string variant_q = "forget:0.99";
+  // A second run of both learning controllers with this Q (none: skip). The default is the
+  // paper-compatible reading of its unspecified "filter": a zero-phase 2nd-order low-pass at
+  // 1 Hz, with which Table 1's gains converge (the literal reading, Q = none, does not).
+  std::string variant_q = "lowpass:2:1";
   bool analysis = true;  // the convergence analysis of every learning run
 };
 
@@ -55,7 +56,7 @@ struct ReproduceResult {
 // Runs every scenario and controller (in parallel threads when settings.threads > 1).
 ReproduceResult run_reproduce(const Stage& stage, const ReproduceSettings& settings);
 
-// Table II / Table IV-style markdown table of one scenario (variant: the stabilised runs).
+// Table II / Table IV-style markdown table of one scenario (variant: the runs with variant_q).
 std::string format_reproduce_table(const ScenarioOutcome& s, bool variant = false);
 // The convergence numbers of the scenario's learning runs, one row per controller and axis.
 std::string format_convergence_table(const ScenarioOutcome& s);

@@ -11,6 +11,7 @@
 #include "pdilc/geometry/contour_error.hpp"
 #include "pdilc/geometry/trajectory.hpp"
 #include "pdilc/identification/identify.hpp"
+#include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/learning/learning_run.hpp"
 #include "pdilc/learning/learning_setup.hpp"
 #include "pdilc/learning/trial.hpp"

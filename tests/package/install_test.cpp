@@ -51,8 +51,7 @@ const std::string& staged_prefix() {
   return prefix.path;
 }
 
-double final_rms(const std::string& out) {
-  const std::string key = "final rms_contour_um = ";
+double final_rms(const std::string& out, const std::string& key = "final rms_contour_um = ") {
   const auto at = out.find(key);
   REQUIRE(at != std::string::npos);
   return std::stod(out.substr(at + key.size()));
@@ -113,6 +112,14 @@ TEST_CASE("the embedding example builds against the installed package and matche
   const double from_cli = j["iterations"].back()["rms_contour"].get<double>();
   CHECK(embedded == Approx(from_cli).epsilon(1e-12));
   CHECK(embedded > 0.0);
+  // The learning limit of the same PDILC with the low-pass Q, against `pdilc analyze`'s.
+  const double limit = final_rms(slurp(src + "/out.txt"), "limit rms_contour_um = ");
+  const auto a = pdilc::test::run_cli(
+      "analyze --trajectory triangle --controller pdilc --q lowpass:2:1 --json");
+  REQUIRE(a.status == 0);
+  const auto ja = nlohmann::json::parse(a.out);
+  CHECK(ja["limit"]["reached"].get<bool>());
+  CHECK(limit == Approx(ja["limit"]["rms_contour"].get<double>()).epsilon(1e-8));
   fs::remove_all(src);
 }
 

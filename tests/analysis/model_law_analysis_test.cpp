@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <complex>
 
+#include "../learning/dense_p_support.hpp"
 #include "pdilc/analysis/convergence.hpp"
 #include "pdilc/analysis/krylov.hpp"
 #include "pdilc/analysis/lifted_operator.hpp"
@@ -14,6 +15,7 @@
 #include "pdilc/plants/stage_file.hpp"
 
 using namespace pdilc;
+using pdilc::test::dense_p;
 
 namespace {
 
@@ -43,19 +45,6 @@ LearningSetup setup_for(const std::string& law, const std::string& q, std::size_
 AxisLoop paper_loop(int axis) {
   return AxisLoop::from_axis(builtin_paper_stage().axis(axis), builtin_paper_stage().ts_s,
                              Stage::axis_name(axis));
-}
-
-Eigen::MatrixXd dense_p(const AxisLoop& loop, Architecture arch, std::size_t n) {
-  std::vector<double> d(n, 0.0), zero(n, 0.0), h(n), u(n);
-  d[0] = 1.0;
-  if (arch == Architecture::parallel)
-    simulate_exact(loop, zero.data(), d.data(), n, h.data(), u.data());
-  else
-    simulate_exact(loop, d.data(), nullptr, n, h.data(), u.data());
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t j = 0; j <= k; ++j) P(k, j) = h[k - j];
-  return P;
 }
 
 // G = R (I - L P) Q E with L from the dense formulas and Q applied column by column.

@@ -8,12 +8,14 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "dense_p_support.hpp"
 #include "pdilc/learning/adjoint_ilc.hpp"
 #include "pdilc/learning/learning_run.hpp"
 #include "pdilc/learning/norm_optimal.hpp"
 #include "pdilc/plants/stage_file.hpp"
 
 using namespace pdilc;
+using pdilc::test::dense_p;
 
 namespace {
 
@@ -21,21 +23,6 @@ AxisLoop paper_loop(int axis, int delay = 0) {
   AxisModel a = builtin_paper_stage().axis(axis);
   a.delay_samples = delay;
   return AxisLoop::from_axis(a, builtin_paper_stage().ts_s, Stage::axis_name(axis));
-}
-
-// Dense P_N from the simulated impulse response (the lower-triangular Toeplitz matrix of eq. (21),
-// h(0) = 0 on the diagonal).
-Eigen::MatrixXd dense_p(const AxisLoop& loop, Architecture arch, std::size_t n) {
-  std::vector<double> d(n, 0.0), zero(n, 0.0), h(n), u(n);
-  d[0] = 1.0;
-  if (arch == Architecture::parallel)
-    simulate_exact(loop, zero.data(), d.data(), n, h.data(), u.data());
-  else
-    simulate_exact(loop, d.data(), nullptr, n, h.data(), u.data());
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t j = 0; j <= k; ++j) P(k, j) = h[k - j];
-  return P;
 }
 
 Eigen::VectorXd random_vector(std::size_t n, unsigned seed) {

@@ -81,21 +81,33 @@ class Search {
   SearchResult run() {
     const std::size_t dim = space_.dimension();
     // Budget: the global stage takes at most half of the evaluations when local starts follow.
+    // The architectures are enumerated (each gets global_points points); the leads are one more
+    // coordinate of the low-discrepancy sequence, so a long list of leads costs no more points:
+    // each point's last coordinate picks its lead.
+    const std::size_t n_arch = S_.architectures.size(), n_lead = S_.leads.size();
     const long global_budget =
         S_.local_starts > 0 ? std::max<long>(1, S_.max_evals / 2) : S_.max_evals;
-    const long per_combo = std::max<long>(
-        1, std::min<long>(S_.global_points, global_budget / static_cast<long>(combos_.size())));
+    const long per_arch = std::max<long>(
+        1, std::min<long>(S_.global_points, global_budget / static_cast<long>(n_arch)));
     // The global points and their evaluations are held in memory.
-    require_size(static_cast<double>(combos_.size()) * static_cast<double>(per_combo + 1),
-                 10'000'000, static_cast<double>(sizeof(Evaluation) + 8 * dim + 64),
+    require_size(static_cast<double>(n_arch) * static_cast<double>(per_arch + n_lead), 10'000'000,
+                 static_cast<double>(sizeof(Evaluation) + 8 * dim + 64),
                  "tune: --global-points " + std::to_string(S_.global_points) + " for " +
-                     std::to_string(combos_.size()) + " architecture and lead combinations",
+                     std::to_string(n_arch) + " architectures",
                  "points");
     std::vector<std::pair<std::size_t, std::vector<double>>> jobs;  // (combo, unit point)
-    const auto pts = halton_points(static_cast<std::size_t>(per_combo), dim, S_.seed);
-    for (std::size_t c = 0; c < combos_.size(); ++c) {
-      jobs.push_back({c, space_.encode(base_with(c, base_))});  // the start point itself first
-      for (const auto& p : pts) jobs.push_back({c, p});
+    const std::size_t lead_dim = n_lead > 1 ? 1 : 0;
+    const auto pts = halton_points(static_cast<std::size_t>(per_arch), dim + lead_dim, S_.seed);
+    // The start point in every combination first, then the points in turn across the
+    // architectures: a time budget that ends the global stage early leaves every architecture
+    // equally explored, not the first one only.
+    for (std::size_t c = 0; c < combos_.size(); ++c)
+      jobs.push_back({c, space_.encode(base_with(c, base_))});
+    for (const auto& p : pts) {
+      const std::size_t lead =
+          lead_dim ? std::min(n_lead - 1, static_cast<std::size_t>(p[dim] * n_lead)) : 0;
+      const std::vector<double> unit(p.begin(), p.begin() + static_cast<long>(dim));
+      for (std::size_t a = 0; a < n_arch; ++a) jobs.push_back({a * n_lead + lead, unit});
     }
     phase_ = "global";
     std::vector<Evaluation> results(jobs.size());

@@ -15,6 +15,7 @@
 #include "pdilc/base/text_format.hpp"
 #include "pdilc/io/gnuplot.hpp"
 #include "pdilc/io/json_util.hpp"
+#include "pdilc/tuning/reference_laws.hpp"
 
 namespace pdilc {
 
@@ -168,6 +169,13 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   o.config = make_tuned_config(tuned_stage, req.trajectory, ev.learning_settings(best),
                                o.tuned_setup, o.tuned_run);
   o.config.baseline_rms_contour = o.baseline_run.final_record().rms_contour;
+  // The controller a user deploys should carry what the tuned gains converge to, not a table
+  // still on its way there: the limit's tables where learning reaches the limit.
+  if (o.tuned_limit.reached()) {
+    use_limit_tables(o.config, o.tuned_limit.learned, o.tuned_limit.rms_x, o.tuned_limit.rms_y,
+                     o.tuned_limit.rms_contour);
+    if (o.baseline_limit.reached()) o.config.baseline_rms_contour = o.baseline_limit.rms_contour;
+  }
   for (int a = 0; a < 2; ++a) {
     const auto& c = o.certificate.axes[a];
     o.config.certificate[a] = {c.spectral_radius, c.norm2, c.freq_valid ? c.freq_sup : 0.0};
@@ -177,6 +185,14 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
         << " evaluations, " << to_string(o.search.termination) << "; "
         << (o.certified_monotonic ? "monotonic convergence certified" : "NOT certified monotonic");
   o.config.notes = notes.str();
+  try {
+    o.references = tune_reference_rows(req, o);
+  } catch (const Error& e) {  // a reference is context for the result, never a reason to lose it
+    ReferenceRow row;
+    row.law = "norm-optimal and adjoint";
+    row.note = std::string("not computed: ") + e.what();
+    o.references = {row};
+  }
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;
 }

@@ -11,6 +11,7 @@
 
 #include "pdilc/analysis/convergence.hpp"
 #include "pdilc/learning/learning_limit.hpp"
+#include "pdilc/tuning/reference_row.hpp"
 #include "pdilc/tuning/search.hpp"
 #include "pdilc/tuning/tuned_config.hpp"
 
@@ -44,6 +45,9 @@ struct TuneOutcome {
   LearningRun baseline_long, tuned_long;
   std::string long_run_summary() const;
   LearningSetup baseline_setup, tuned_setup;
+  // What the stage model permits: norm-optimal and adjoint ILC at their learning limits on the
+  // tuned point's loop (reference_laws.hpp); a row that could not be computed says why.
+  std::vector<ReferenceRow> references;
   ConvergenceReport certificate;  // full analysis of the tuned point
   bool certified_monotonic = false;
   TunedConfig config;

@@ -8,6 +8,7 @@
 #include "pdilc/base/text_format.hpp"
 #include "pdilc/io/gnuplot.hpp"
 #include "pdilc/io/json_util.hpp"
+#include "pdilc/tuning/reference_laws.hpp"
 #include "pdilc/tuning/tune.hpp"
 
 namespace pdilc {
@@ -143,6 +144,20 @@ std::string format_tune_table(const TuneOutcome& o) {
   os << "\ntuned / paper contour RMS (objective " << o.settings.objective.to_string()
      << "): " << format_number("%.3f", b > 0.0 ? o.search.best.rms_contour / b : 0.0) << "\n";
   if (const std::string v = o.verification_summary(); !v.empty()) os << "\n" << v << "\n";
+  if (!o.references.empty()) {
+    os << "\nReferences, what the stage model permits: model-based laws at their learning limit "
+          "on the tuned point's loop (its feedback gains, architecture and Q; not searched):\n\n"
+          "| law | converged x [µm] | converged y [µm] | converged contour [µm] | how |\n"
+          "|---|---|---|---|---|\n"
+       << format_reference_rows(o.references);
+    const ReferenceRow* best = nullptr;
+    for (const ReferenceRow& r : o.references)
+      if (r.reached && (!best || r.rms_contour < best->rms_contour)) best = &r;
+    if (best && o.tuned_limit.reached() && best->rms_contour > 0.0)
+      os << "\nThe tuned PD-type law converges to "
+         << format_number("%.3g", o.tuned_limit.rms_contour / best->rms_contour) << "x the "
+         << best->law << " limit (" << format_number("%.3f", best->rms_contour) << " µm).\n";
+  }
   if (const std::string l = o.long_run_summary(); !l.empty()) os << "\n" << l << "\n";
   return os.str();
 }
@@ -231,6 +246,8 @@ nlohmann::json tune_to_json(const TuneOutcome& o) {
     j["baseline"]["long_run"] = long_json(o.baseline_long, J);
   }
   tuned["setup"] = o.tuned_setup.describe();
+  tuned["feedforward_source"] = o.config.feedforward_source;
+  j["references"] = reference_rows_to_json(o.references);
   j["tuned"] = tuned;
   j["ratio"] =
       o.baseline.rms_contour > 0.0 ? o.search.best.rms_contour / o.baseline.rms_contour : 0.0;

@@ -19,7 +19,7 @@ struct TuneScenario {
   std::string controller = "pdilc";     // tdilc | pdilc
   std::string objective = "converged";  // converged | at:J | mean:J (TuneObjective)
   std::string architectures = "parallel,serial";  // enumerated, comma-separated
-  std::string leads = "1";                        // enumerated leads m, comma-separated
+  std::string leads = "1,2,3,5,8,12,20,30,50";    // leads m, comma-separated
   std::vector<std::string> free, fix;             // "NAME=LO:HI[:log]", "NAME=VALUE"
   TuneSettings settings;                          // controller, architectures, leads: see above
   std::string out = "report/tune";                // report directory

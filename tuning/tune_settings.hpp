@@ -16,12 +16,15 @@ struct TuneSettings {
   // J: the iterations of at:J / mean:J; with the converged objective, the budget at which the
   // report also shows the value (and the paper's gains' value) after J iterations.
   int iterations = 100;
-  // After the search, the tuned and the paper's gains run this many iterations (-1: 10 J; 0: not
-  // at all) to show what happens beyond the budget J, which the objective does not see: with
-  // sigma close to 1 the learning is still moving at J, and the contour error can rise again.
+  // After the search, the tuned and the paper's gains run this many iterations (-1: 10 J for
+  // at:J and mean:J, none for converged; 0: not at all) to show what happens beyond the budget
+  // J, which those objectives do not see: with sigma close to 1 the learning is still moving at
+  // J, and the contour error can rise again. The converged objective needs no long run: its
+  // verification run learns until settled.
   int long_run_iterations = -1;
   int long_run_length() const {
-    return long_run_iterations < 0 ? 10 * iterations : long_run_iterations;
+    if (long_run_iterations >= 0) return long_run_iterations;
+    return objective.kind == ObjectiveKind::converged ? 0 : 10 * iterations;
   }
   // Objective = RMS contour + weight_axes (RMS x + RMS y), of the limit (converged) or after J
   // iterations (at:J, mean:J: averaged over 1..J), + weight_speed mean_j RMS contour(j) (at:J,
@@ -42,11 +45,12 @@ struct TuneSettings {
   double u_bound[2] = {0.0, 0.0};  // resolved by run_tune (0: unbounded)
   // Enumerated settings, searched around the continuous search.
   std::vector<Architecture> architectures{Architecture::parallel, Architecture::serial};
-  std::vector<int> leads{1};
+  // The leads m: a non-minimum-phase loop can learn better from an error several samples ahead.
+  std::vector<int> leads{1, 2, 3, 5, 8, 12, 20, 30, 50};
   int q_order = 2;  // Butterworth order when a low-pass cutoff is set
   // Search.
   unsigned seed = 1;         // fixes the low-distribution shift: same seed, same result
-  int global_points = 384;   // low-discrepancy points per enumerated combination
+  int global_points = 384;   // low-discrepancy points per architecture (the lead is a coordinate)
   int local_starts = 4;      // local refinements from the best global points
   long max_evals = 4000;     // all evaluations, global and local
   double max_time_s = 60.0;  // wall-clock budget [s]

@@ -70,7 +70,8 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
   TomlWriter w("tuned config");
   w.comment(
       "pdilc tuned configuration (read by `pdilc export`). Units: position [µm], time [s],\n"
-      "controller output [input units]; feedforward tables as applied in the tuned run.");
+      "controller output [input units]; feedforward tables as applied in the trial of\n"
+      "[result] (feedforward.source: the learning limit, or the last of the tuned run's trials).");
   w.text("kind", TunedConfig::kKind)
       .integer("version", TunedConfig::kVersion)
       .text("created", c.created)
@@ -99,7 +100,7 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
         .number("norm2", c.certificate[a].norm2)
         .number("freq_sup", c.certificate[a].freq_sup);
   write_stage(w, c.stage, "stage");
-  w.table("feedforward");
+  w.table("feedforward").text("source", c.feedforward_source);
   if (L.controller == ControllerKind::pdilc)
     w.text("index", "master_position")
         .number("x0_um", c.grid.x0)
@@ -174,8 +175,13 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   }
   c.stage = stage_from_table(root.table("stage"));
   const TomlTable ff = root.table("feedforward");
-  ff.allow_only({"index", "x0_um", "dx_um", "nodes", "rest_before", "rest_after", "ts_s", "samples",
-                 "x", "y"});
+  ff.allow_only({"source", "index", "x0_um", "dx_um", "nodes", "rest_before", "rest_after", "ts_s",
+                 "samples", "x", "y"});
+  // Configs written before the limit's tables were exported have no source: their tables are
+  // the tuned run's last.
+  c.feedforward_source = ff.string_or("source", "iterations");
+  if (c.feedforward_source != "limit" && c.feedforward_source != "iterations")
+    ff.fail_at("source", "expected \"limit\" or \"iterations\"");
   const std::string index = ff.string_or("index", "");
   const bool pd = c.learning.controller == ControllerKind::pdilc;
   if (index != (pd ? "master_position" : "time"))
@@ -259,6 +265,19 @@ TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr,
   c.rms_y = f.rms_y;
   c.rms_contour = f.rms_contour;
   return c;
+}
+
+void use_limit_tables(TunedConfig& c, const Tables& learned, double rms_x, double rms_y,
+                      double rms_contour) {
+  for (int a = 0; a < 2; ++a)
+    require(learned[a].size() == c.feedforward[a].size(), "use_limit_tables: axis ",
+            Stage::axis_name(a), ": the limit's table has ", learned[a].size(),
+            " entries, the config's ", c.feedforward[a].size());
+  for (int a = 0; a < 2; ++a) c.feedforward[a] = learned[a];
+  c.feedforward_source = "limit";
+  c.rms_x = rms_x;
+  c.rms_y = rms_y;
+  c.rms_contour = rms_contour;
 }
 
 }  // namespace pdilc

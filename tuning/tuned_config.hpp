@@ -1,13 +1,14 @@
 #pragma once
 // A tuned configuration: what `pdilc tune` writes and `pdilc export` reads. One self-contained
 // TOML file: the stage with its tuned feedback and learning gains, the learning settings, the
-// scenario it was tuned on, the learned feedforward tables of the tuned run's last iteration,
-// and the numbers that certify it.
+// scenario it was tuned on, the learned feedforward tables (the learning limit's where learning
+// reaches one, else the tuned run's last iteration), and the numbers that certify it.
 #include <string>
 #include <vector>
 
 #include "pdilc/learning/learning_run.hpp"
 #include "pdilc/learning/learning_setup.hpp"
+#include "pdilc/learning/learning_step.hpp"
 #include "pdilc/plants/stage.hpp"
 
 namespace pdilc {
@@ -35,6 +36,9 @@ struct TunedConfig {
   // act at samples 0 .. rest_before - 1, the next grid.nodes are the position cells, the last
   // rest_after act at the trajectory's last rest_after samples (PositionTable).
   std::vector<double> feedforward[2];
+  // Where the tables come from: "limit" (the learning limit l_inf = map(l_inf), what the tuned
+  // gains converge to) or "iterations" (the last of `learning.iterations` trials).
+  std::string feedforward_source = "iterations";
   PositionGrid grid;  // PDILC only
   std::size_t rest_before = 0, rest_after = 0;
   // The tables as the trial looks them up, for a trajectory of `samples` samples.
@@ -61,5 +65,9 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
 TunedConfig make_tuned_config(const Stage& stage, const Trajectory& trajectory,
                               const LearningSettings& settings, const LearningSetup& setup,
                               const LearningRun& run);
+// The same config carrying the learning limit's tables and the RMS values of the trial that
+// applies them (source "limit"); `limit` must be solved, with tables of the config's sizes.
+void use_limit_tables(TunedConfig& config, const Tables& learned, double rms_x, double rms_y,
+                      double rms_contour);
 
 }  // namespace pdilc

@@ -47,7 +47,8 @@ void add_tune_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--long-run", s.long_run_iterations,
                   "after the search, run the tuned and the paper's gains this many iterations "
-                  "(-1: 10 x J; 0: no) to show what happens beyond J")
+                  "(-1: 10 x J for at:J and mean:J, none for converged; 0: no) to show what "
+                  "happens beyond J")
       ->capture_default_str();
   sub->add_option("--free", sc.free,
                   "free parameter NAME=LO:HI[:log] (repeatable; names in docs/tuning.md)");
@@ -79,7 +80,8 @@ void add_tune_command(CLI::App& app) {
   sub->add_option("--seed", s.seed,
                   "seed of the low-discrepancy start (same seed and budget: same result)")
       ->capture_default_str();
-  sub->add_option("--global-points", s.global_points, "global points per architecture and lead")
+  sub->add_option("--global-points", s.global_points,
+                  "global points per architecture (each point's last coordinate picks its lead)")
       ->capture_default_str();
   sub->add_option("--local-starts", s.local_starts, "local COBYLA refinements")
       ->capture_default_str();

@@ -102,6 +102,9 @@ int run_demo(const std::string& out_dir, std::ostream& out, const DemoOptions& o
   req.settings.iterations = opt.tune_iterations;
   req.settings.max_evals = opt.tune_max_evals;
   req.settings.max_time_s = opt.tune_max_time_s;
+  // Lead 1 only: on this stage the whole lead search (1..50) also chooses m = 1, and spreading
+  // the demo's small budget over nine leads finds a worse point (docs/tuning.md, "Leads").
+  req.settings.leads = {1};
   LearningSettings probe;
   probe.controller = ControllerKind::pdilc;
   req.space = ParameterSpace::defaults(stage, ControllerKind::pdilc,

@@ -92,6 +92,26 @@ TEST_CASE("a fixed seed and evaluation budget reproduce the search exactly", "[t
   CHECK(a.tuned_run.final_record().rms_contour == b.tuned_run.final_record().rms_contour);
 }
 
+TEST_CASE("the leads are a coordinate of the global points, not a multiple of them", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  const Trajectory tr = short_triangle(st);
+  TuneSettings s = fast_settings();
+  s.local_starts = 0;
+  s.global_points = 10;
+  s.max_evals = 1000;
+  s.architectures = {Architecture::parallel, Architecture::serial};
+  const ParameterSpace space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
+  const auto evaluations = [&](std::vector<int> leads) {
+    s.leads = leads;
+    const Evaluator ev({st}, tr, s);
+    return run_search(ev, space, baseline_candidate(st), nullptr, {}).evaluations;
+  };
+  // The start point in every architecture x lead, then 10 points per architecture, each with
+  // the lead its last coordinate picks.
+  CHECK(evaluations({1}) == 2 + 20);
+  CHECK(evaluations({1, 2, 3, 5, 8, 12, 20, 30, 50}) == 18 + 20);
+}
+
 TEST_CASE("tune bad inputs: a budget below one evaluation, an all-infeasible scenario",
           "[tune][bad-input]") {
   const Stage& st = builtin_paper_stage();
@@ -127,6 +147,7 @@ TEST_CASE("the long run continues the tuned and the paper's runs beyond the budg
   req.stage = st;
   req.trajectory = short_triangle(st);
   req.settings = fast_settings();  // J = 20: the long run has 10 J = 200 iterations
+  req.settings.objective = TuneObjective::parse("at:20", 1000);
   req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
   const TuneOutcome o = run_tune(req);
   REQUIRE(o.tuned_long.status == RunStatus::completed);
@@ -154,6 +175,12 @@ TEST_CASE("the long run continues the tuned and the paper's runs beyond the budg
   CHECK(off.tuned_long.history.empty());
   CHECK_FALSE(tune_to_json(off)["tuned"].contains("long_run"));
   CHECK(off.long_run_summary().empty());
+
+  // The converged objective needs none by default: its verification run learns until settled.
+  TuneSettings converged = fast_settings();
+  CHECK(converged.long_run_length() == 0);
+  converged.long_run_iterations = 50;
+  CHECK(converged.long_run_length() == 50);
 }
 
 TEST_CASE("a stop request (Ctrl-C) ends the search with the best point so far", "[tune]") {

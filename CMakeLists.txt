@@ -42,6 +42,7 @@ pdilc_layer(report         src/pdilc/report   PUBLIC pdilc::analysis)
 pdilc_layer(identification identification     PUBLIC pdilc::sim PRIVATE Ceres::ceres)
 pdilc_layer(tuning         tuning             PUBLIC pdilc::analysis PRIVATE NLopt::nlopt)
 pdilc_layer(export         export             PUBLIC pdilc::tuning)
+pdilc_layer(compare        compare            PUBLIC pdilc::tuning)
 
 # The paper's stage is compiled in from the very TOML file users copy (plants/paper_stage.toml).
 file(READ ${CMAKE_SOURCE_DIR}/plants/paper_stage.toml PDILC_PAPER_STAGE_TOML)
@@ -57,7 +58,7 @@ target_sources(pdilc_base PRIVATE ${CMAKE_BINARY_DIR}/generated/version.cpp)
 # header <pdilc/pdilc.hpp> (src/pdilc/pdilc.hpp) for the common path.
 add_library(pdilc_all INTERFACE)
 target_link_libraries(pdilc_all INTERFACE pdilc::report pdilc::identification pdilc::tuning
-                                          pdilc::export)
+                                          pdilc::export pdilc::compare)
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include/all/pdilc)
 if(NOT EXISTS ${CMAKE_BINARY_DIR}/include/all/pdilc/pdilc.hpp)
   file(CREATE_LINK ${CMAKE_SOURCE_DIR}/src/pdilc/pdilc.hpp

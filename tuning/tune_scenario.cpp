@@ -214,9 +214,14 @@ TuneScenario load_tune_scenario(const std::string& path) {
 }
 
 TuneRequest make_tune_request(const TuneScenario& sc, const Stage& stage) {
+  return make_tune_request(sc, stage, make_trajectory(sc.trajectory, stage.ts_s));
+}
+
+TuneRequest make_tune_request(const TuneScenario& sc, const Stage& stage,
+                              const Trajectory& trajectory) {
   TuneRequest req;
   req.stage = stage;
-  req.trajectory = make_trajectory(sc.trajectory, stage.ts_s);
+  req.trajectory = trajectory;
   req.settings = sc.resolved_settings();
   // The learning grid's step sets the scale of the learning kd bounds.
   LearningSettings probe;

@@ -44,5 +44,8 @@ TuneScenario load_tune_scenario(const std::string& path);
 // resolved settings, the parameter space with `free` and `fix` applied, and for a robust search
 // the perturbed plants drawn within the axis files' standard deviations.
 TuneRequest make_tune_request(const TuneScenario& scenario, const Stage& stage);
+// The same on a trajectory already made (the scenario's `trajectory` is not read).
+TuneRequest make_tune_request(const TuneScenario& scenario, const Stage& stage,
+                              const Trajectory& trajectory);
 
 }  // namespace pdilc

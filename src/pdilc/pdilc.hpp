@@ -7,6 +7,7 @@
 #include "pdilc/analysis/coupled_convergence.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/version.hpp"
+#include "pdilc/compare/comparison.hpp"
 #include "pdilc/export/export_files.hpp"
 #include "pdilc/geometry/contour_error.hpp"
 #include "pdilc/geometry/trajectory.hpp"

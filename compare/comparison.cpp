@@ -1,0 +1,133 @@
+#include "pdilc/compare/comparison.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "pdilc/base/error.hpp"
+#include "pdilc/base/text_format.hpp"
+#include "pdilc/compare/verdict.hpp"
+#include "pdilc/io/delimited_text.hpp"
+
+namespace pdilc {
+
+void CompareRequest::validate() const {
+  require(!learners.empty(), "--learners: expected at least one of tdilc, pdilc, ccilc");
+  require(!conditions.empty(), "--conditions: expected at least one condition");
+  require(relearn_iterations >= 1 && relearn_iterations <= LearningSettings::kMaxIterations,
+          "--relearn ", relearn_iterations, ": expected 1..", LearningSettings::kMaxIterations);
+  scenario.settings.validate();
+}
+
+const ConditionResult* LearnerResult::find(const std::string& label) const {
+  for (const auto& c : conditions)
+    if (c.condition == label) return &c;
+  return nullptr;
+}
+
+bool CompareOutcome::any_compared() const {
+  for (const auto& l : learners)
+    for (const auto& c : l.conditions)
+      if (c.evaluated) return true;
+  return false;
+}
+
+const LearnerResult* CompareOutcome::find(ControllerKind k) const {
+  for (const auto& l : learners)
+    if (l.learner == k) return &l;
+  return nullptr;
+}
+
+std::vector<ControllerKind> parse_learners(const std::string& list, const std::string& option) {
+  std::vector<ControllerKind> out;
+  for (const std::string& cell : split_cells(list, ',')) {
+    ControllerKind k = ControllerKind::fb;
+    try {
+      k = parse_controller(cell);
+    } catch (const Error&) {
+      fail(option, ": unknown learner '", cell, "': expected tdilc, pdilc or ccilc");
+    }
+    require(k != ControllerKind::fb, option,
+            ": fb has nothing to learn: expected tdilc, pdilc "
+            "or ccilc");
+    for (ControllerKind o : out) require(o != k, option, ": learner '", cell, "' is given twice");
+    out.push_back(k);
+  }
+  require(!out.empty(), option, ": expected at least one of tdilc, pdilc, ccilc");
+  return out;
+}
+
+double master_peak_u(const Stage& stage, const Trajectory& trajectory) {
+  const TrialRunner runner(stage, trajectory, Integrator::exact);
+  AxisTrace t;
+  runner.run_axis(0, nullptr, Architecture::parallel, t);
+  double peak = 0.0;
+  for (double u : t.u) peak = std::max(peak, std::abs(u));
+  return peak;
+}
+
+namespace {
+
+LearnerResult compare_learner(const CompareRequest& req, const Trajectory& trajectory,
+                              ControllerKind kind, const std::vector<Condition>& conditions,
+                              const std::atomic<bool>* stop) {
+  LearnerResult r;
+  r.learner = kind;
+  TuneScenario sc = req.scenario;
+  sc.controller = to_string(kind);
+  TuneRequest tr;
+  TuneOutcome o;
+  try {
+    // PDILC on a master that reverses throws here (resolving its grid).
+    tr = make_tune_request(sc, req.stage, trajectory);
+    o = run_tune(tr, stop);
+  } catch (const Error& e) {
+    r.reason = e.what();
+    return r;
+  }
+  r.tuned = true;
+  r.gains = o.search.best.candidate;
+  r.setup = o.tuned_setup.describe();
+  r.limit_rms_contour = o.tuned_limit.rms_contour;
+  r.limit_reached = o.tuned_limit.reached();
+  r.certified_monotonic = o.certified_monotonic;
+  r.tune_seconds = o.seconds;
+  const Evaluator ev({tr.stage}, trajectory, o.settings);
+  FrozenController fc;
+  fc.stage = ev.stage_with(r.gains);
+  for (int a = 0; a < 2; ++a) fc.stage.axis(a).measurement = Measurement{};
+  fc.settings = ev.learning_settings(r.gains);
+  fc.setup = resolve_learning(fc.stage, trajectory, fc.settings);
+  fc.limit = o.tuned_limit.learned;
+  if (kind == ControllerKind::pdilc && fc.setup.nominal_speed_um_s > 0.0) {
+    r.cell_um = fc.setup.grid.dx;
+    r.cell_samples = fc.setup.grid.dx / (fc.setup.nominal_speed_um_s * req.stage.ts_s);
+  }
+  for (const Condition& c : conditions)
+    r.conditions.push_back(evaluate_condition(fc, trajectory, c, req.relearn_iterations));
+  return r;
+}
+
+}  // namespace
+
+CompareOutcome run_compare(const CompareRequest& req, const std::atomic<bool>* stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  req.validate();
+  const Trajectory& trajectory = req.trajectory;
+  require(trajectory.size() >= 2, "compare: the trajectory has no samples");
+  CompareOutcome out;
+  out.scenario = trajectory.name;
+  out.master_peak_u = master_peak_u(req.stage, trajectory);
+  std::vector<Condition> conditions = req.conditions;
+  for (Condition& c : conditions)
+    if (c.kind == ConditionKind::master_friction && !c.friction)
+      // Three significant digits: a label that reads back as the same value.
+      c.friction = std::stod(significant(kDefaultFrictionFraction * out.master_peak_u, 3));
+  for (const Condition& c : conditions) out.conditions.push_back(c.label());
+  for (ControllerKind k : req.learners)
+    out.learners.push_back(compare_learner(req, trajectory, k, conditions, stop));
+  out.verdict = compare_verdict(out);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace pdilc

@@ -1,0 +1,85 @@
+#include "pdilc/compare/condition_evaluation.hpp"
+
+#include "pdilc/base/error.hpp"
+#include "pdilc/compare/time_scaling.hpp"
+
+namespace pdilc {
+
+double rest_share(const std::vector<double>& contour, const std::vector<double>& master) {
+  require(contour.size() == master.size() && !master.empty(),
+          "rest_share: contour and master of different lengths");
+  double rest = 0.0, all = 0.0;
+  for (std::size_t k = 0; k < contour.size(); ++k) {
+    const double e2 = contour[k] * contour[k];
+    all += e2;
+    if (master[k] == master.front() || master[k] == master.back()) rest += e2;
+  }
+  return all > 0.0 ? rest / all : 0.0;
+}
+
+namespace {
+
+RmsValues values_of(const TrialTrace& t) { return {t.rms_x, t.rms_y, t.rms_contour}; }
+
+}  // namespace
+
+ConditionResult evaluate_condition(const FrozenController& c, const Trajectory& nominal,
+                                   const Condition& condition, int relearn) {
+  require(relearn >= 1 && relearn <= LearningSettings::kMaxIterations, "relearning iterations ",
+          relearn, ": expected 1..", LearningSettings::kMaxIterations);
+  ConditionResult r;
+  r.condition = condition.label();
+  Stage stage = c.stage;
+  Trajectory trajectory = nominal;
+  Integrator integrator = Integrator::exact;
+  double factor = 1.0;
+  const int master = c.settings.controller == ControllerKind::pdilc ? c.setup.master : 0;
+  switch (condition.kind) {
+    case ConditionKind::nominal:
+      break;
+    case ConditionKind::override_speed:
+      factor = condition.factor;
+      trajectory = scale_trajectory_time(nominal, factor);
+      break;
+    case ConditionKind::master_friction:
+      require(condition.friction.has_value(),
+              "evaluate_condition: master-friction without a resolved value");
+      stage.axis(master).friction.coulomb = *condition.friction;
+      integrator = Integrator::cvode;
+      break;
+    case ConditionKind::noise:
+      for (int a = 0; a < 2; ++a) {
+        stage.axis(a).measurement.noise_um = condition.noise_um;
+        stage.axis(a).measurement.quantization_um = condition.quantization_um;
+      }
+      break;
+  }
+  LearningSettings ls = c.settings;
+  ls.iterations = relearn;
+  // The position grid learned on stays the grid (its default Δx depends on the speed).
+  if (ls.controller == ControllerKind::pdilc) ls.dx_um = c.setup.grid.dx;
+  const LearningSetup setup = resolve_learning(stage, trajectory, ls);
+  Tables tables = transfer_tables(c.setup, setup, c.limit, factor);
+  try {
+    LearningStep step(TrialRunner(stage, trajectory, integrator), setup);
+    TrialTrace trace;
+    Tables next;
+    // The first relearning trial applies the frozen tables: it is the frozen trial.
+    for (int j = 0; j < relearn; ++j) {
+      step.apply(tables, next, trace, j == 0 ? ContourMode::per_sample : ContourMode::none, j);
+      if (j == 0) {
+        r.frozen = values_of(trace);
+        r.rest_share = rest_share(trace.contour, master == 0 ? trajectory.x : trajectory.y);
+      }
+      tables.swap(next);
+    }
+    step.run_trial(&tables, trace, ContourMode::rms, relearn);
+    r.relearned = values_of(trace);
+    r.evaluated = true;
+  } catch (const Error& e) {
+    r.message = e.what();
+  }
+  return r;
+}
+
+}  // namespace pdilc

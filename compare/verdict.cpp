@@ -1,0 +1,133 @@
+#include "pdilc/compare/verdict.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+#include "pdilc/base/text_format.hpp"
+#include "pdilc/compare/comparison.hpp"
+
+namespace pdilc {
+namespace {
+
+std::string name_of(ControllerKind k) { return upper_case(to_string(k)); }
+std::string um(double v) { return format_number("%.4g", v) + " µm"; }
+std::string percent(double v) { return format_number("%.0f", 100.0 * v) + " %"; }
+
+const RmsValues& pick(const ConditionResult& c, bool relearned) {
+  return relearned ? c.relearned : c.frozen;
+}
+
+// "nominal: CCILC best after relearning (0.1 µm, 12 % below TDILC's 0.11 µm)".
+std::string best_sentence(const CompareOutcome& o, const std::string& label, bool relearned) {
+  std::vector<std::pair<double, ControllerKind>> v;
+  for (const auto& l : o.learners)
+    if (const ConditionResult* c = l.find(label); c && c->evaluated)
+      v.emplace_back(pick(*c, relearned).rms_contour, l.learner);
+  if (v.empty()) return "";
+  std::stable_sort(v.begin(), v.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::ostringstream os;
+  os << name_of(v[0].second) << " (" << um(v[0].first);
+  if (v.size() > 1) {
+    const double gap = v[1].first > 0.0 ? (v[1].first - v[0].first) / v[1].first : 0.0;
+    os << ", " << percent(gap) << " below " << name_of(v[1].second) << "'s " << um(v[1].first);
+  }
+  os << ")";
+  return os.str();
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == items.size() ? " and " : ", ") + items[i];
+  return s;
+}
+
+}  // namespace
+
+std::string compare_verdict(const CompareOutcome& o) {
+  std::ostringstream os;
+  // Who is excluded, and why.
+  for (const auto& l : o.learners)
+    if (!l.tuned) os << name_of(l.learner) << " is excluded: " << l.reason << ". ";
+  if (!o.any_compared()) {
+    os << "No learner could be compared on " << o.scenario << ".";
+    return os.str();
+  }
+  // Best per condition, after relearning and frozen.
+  std::vector<std::string> best;
+  for (const std::string& label : o.conditions) {
+    const std::string r = best_sentence(o, label, true), f = best_sentence(o, label, false);
+    if (r.empty()) continue;
+    best.push_back(label + ": " + r + " after relearning" +
+                   (f.empty() ? "" : "; frozen at the limit " + f));
+  }
+  os << "Best contour RMS on " << o.scenario << " per condition: " << join(best) << ". ";
+  // The paper's claim: PDILC better than TDILC.
+  const LearnerResult* pd = o.find(ControllerKind::pdilc);
+  const LearnerResult* td = o.find(ControllerKind::tdilc);
+  if (!pd || !td || !pd->tuned || !td->tuned) {
+    os << "The paper's claim (PDILC better than TDILC) cannot be checked here: "
+       << (!pd || !td ? "both learners must be compared" : "one of them was not tuned") << ".";
+    return os.str();
+  }
+  std::vector<std::string> holds, fails;
+  for (const std::string& label : o.conditions) {
+    const ConditionResult* p = pd->find(label);
+    const ConditionResult* t = td->find(label);
+    if (!p || !t || !p->evaluated || !t->evaluated) continue;
+    for (bool relearned : {false, true}) {
+      const double vp = pick(*p, relearned).rms_contour, vt = pick(*t, relearned).rms_contour;
+      const std::string item = label + (relearned ? " relearned" : " frozen") + " (" + um(vp) +
+                               " against " + um(vt) + ")";
+      (vp < vt ? holds : fails).push_back(item);
+    }
+  }
+  if (fails.empty()) {
+    os << "The paper's claim holds under every condition: PDILC's contour RMS is below "
+          "TDILC's in "
+       << join(holds) << ".";
+    return os.str();
+  }
+  if (holds.empty())
+    os << "The paper's claim does not hold here under any condition: PDILC's contour RMS is "
+          "above TDILC's in "
+       << join(fails) << ". ";
+  else
+    os << "The paper's claim holds in " << join(holds) << ", and does not in " << join(fails)
+       << ". ";
+  // What the numbers point at where it does not.
+  const ConditionResult* pn = pd->find("nominal");
+  if (!pn || !pn->evaluated) pn = pd->conditions.empty() ? nullptr : &pd->conditions.front();
+  if (pn && pn->evaluated) {
+    if (pn->rest_share >= 0.5)
+      os << percent(pn->rest_share) << " of PDILC's squared contour error (frozen, "
+         << pn->condition
+         << ") lies in the rests before and after the motion, where the master stands still "
+            "and a position-indexed table cannot act (its end cells hold the rests, the end "
+            "nodes are pinned): the end treatment, not learning in the position domain, is "
+            "what costs PDILC there.";
+    else
+      os << "Only " << percent(pn->rest_share) << " of PDILC's squared contour error (frozen, "
+         << pn->condition
+         << ") lies in the rests, so the difference is made during the motion: PDILC's "
+            "position cell of "
+         << format_number("%.4g", pd->cell_um) << " µm holds its table over "
+         << format_number("%.3g", pd->cell_samples)
+         << " samples at cruise speed and its slave learns at the measured master position, "
+            "while TDILC learns every sample in time.";
+  }
+  const LearnerResult* cc = o.find(ControllerKind::ccilc);
+  if (cc && cc->tuned)
+    if (const ConditionResult* c = cc->find("nominal"); c && c->evaluated)
+      if (const ConditionResult* t = td->find("nominal");
+          t && t->evaluated && t->relearned.rms_contour > 0.0) {
+        const double d =
+            (c->relearned.rms_contour - t->relearned.rms_contour) / t->relearned.rms_contour;
+        os << " The contour coupling of CCILC moves the nominal relearned contour RMS by "
+           << format_number("%+.0f", 100.0 * d) << " % against TDILC's per-axis learning.";
+      }
+  return os.str();
+}
+
+}  // namespace pdilc

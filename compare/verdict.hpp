@@ -1,0 +1,14 @@
+#pragma once
+// The verdict paragraph of `pdilc compare`, computed from the numbers of an outcome alone: the
+// best learner under each condition and by how much, whether the paper's claim (PDILC tracks
+// the contour better than TDILC) holds under each condition, and where it does not, what the
+// numbers point at (the share of PDILC's error in the rests, its position cell, the coupling).
+#include <string>
+
+namespace pdilc {
+
+struct CompareOutcome;
+
+std::string compare_verdict(const CompareOutcome& outcome);
+
+}  // namespace pdilc

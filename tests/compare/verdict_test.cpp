@@ -1,0 +1,89 @@
+// The verdict paragraph is computed from the numbers: flipping PDILC's and TDILC's results
+// flips what it says about the paper's claim and which learner is best.
+#include "pdilc/compare/verdict.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "pdilc/compare/compare_report.hpp"
+
+using namespace pdilc;
+
+namespace {
+
+ConditionResult result(const std::string& label, double frozen, double relearned,
+                       double rest = 0.9) {
+  ConditionResult c;
+  c.condition = label;
+  c.evaluated = true;
+  c.frozen = {frozen, frozen, frozen};
+  c.relearned = {relearned, relearned, relearned};
+  c.rest_share = rest;
+  return c;
+}
+
+LearnerResult learner(ControllerKind k, double nominal, double fast) {
+  LearnerResult l;
+  l.learner = k;
+  l.tuned = true;
+  l.limit_rms_contour = nominal;
+  l.conditions = {result("nominal", nominal, nominal), result("override:1.25", fast, fast)};
+  return l;
+}
+
+CompareOutcome outcome(double td_nominal, double pd_nominal) {
+  CompareOutcome o;
+  o.scenario = "triangle";
+  o.conditions = {"nominal", "override:1.25"};
+  o.learners = {learner(ControllerKind::tdilc, td_nominal, 2.0),
+                learner(ControllerKind::pdilc, pd_nominal, 1.0),
+                learner(ControllerKind::ccilc, 0.5, 3.0)};
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("the verdict follows the numbers", "[compare]") {
+  const std::string a = compare_verdict(outcome(0.3, 0.4));  // TDILC better at nominal
+  const std::string b = compare_verdict(outcome(0.4, 0.3));  // PDILC better at nominal
+  CHECK(a != b);
+  CHECK_THAT(a, Catch::Contains("nominal: TDILC (0.3 µm, 25 % below PDILC's 0.4 µm)"));
+  CHECK_THAT(a, Catch::Contains("The paper's claim holds in override:1.25 frozen"));
+  CHECK_THAT(a, Catch::Contains("and does not in nominal frozen (0.4 µm against 0.3 µm)"));
+  // PDILC's error sits in the rests (90 %): the end treatment is named, not the position domain.
+  CHECK_THAT(a, Catch::Contains("90 % of PDILC's squared contour error"));
+  CHECK_THAT(a, Catch::Contains("the end treatment, not learning in the position domain"));
+  CHECK_THAT(b, Catch::Contains("nominal: PDILC (0.3 µm, 25 % below TDILC's 0.4 µm)"));
+  CHECK_THAT(b, Catch::Contains("The paper's claim holds under every condition"));
+  CHECK_THAT(a, Catch::Contains("override:1.25: PDILC (1 µm, 50 % below TDILC's 2 µm)"));
+  // CCILC against TDILC at nominal, relearned: 0.5 against 0.3.
+  CHECK_THAT(a, Catch::Contains("CCILC moves the nominal relearned contour RMS by +67 %"));
+
+  // Little error in the rests: the verdict points at the motion instead.
+  CompareOutcome c = outcome(0.3, 0.4);
+  c.learners[1].conditions[0].rest_share = 0.1;
+  c.learners[1].cell_um = 0.2;
+  c.learners[1].cell_samples = 1.0;
+  const std::string v = compare_verdict(c);
+  CHECK_THAT(v, Catch::Contains("Only 10 % of PDILC's squared contour error"));
+  CHECK_THAT(v, Catch::Contains("position cell of 0.2 µm"));
+}
+
+TEST_CASE("an excluded learner is reported with its reason, never dropped", "[compare]") {
+  CompareOutcome o = outcome(0.3, 0.4);
+  o.learners[1] = LearnerResult{};
+  o.learners[1].learner = ControllerKind::pdilc;
+  o.learners[1].reason = "the master reverses";
+  o.verdict = compare_verdict(o);
+  CHECK_THAT(o.verdict, Catch::Contains("PDILC is excluded: the master reverses."));
+  CHECK_THAT(o.verdict, Catch::Contains("cannot be checked here"));
+  const nlohmann::json j = compare_to_json(o);
+  CHECK(j["learners"]["pdilc"]["tuned"] == false);
+  CHECK(j["learners"]["pdilc"]["reason"] == "the master reverses");
+  CHECK(j["learners"]["tdilc"]["conditions"]["override:1.25"]["relearned"]["rms_contour"] == 2.0);
+  CHECK_THAT(format_compare_table(o), Catch::Contains("| pdilc | not tuned | - | - |"));
+  CompareOutcome none;
+  none.scenario = "x";
+  none.learners = {o.learners[1]};
+  CHECK_FALSE(none.any_compared());
+  CHECK_THAT(compare_verdict(none), Catch::Contains("No learner could be compared on x."));
+}

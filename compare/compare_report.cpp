@@ -23,6 +23,7 @@ nlohmann::json gains_json(const TuneCandidate& c) {
   nlohmann::json j;
   j["feedback"] = {{"x", pid_json(c.feedback[0])}, {"y", pid_json(c.feedback[1])}};
   j["learning"] = {{"x", pid_json(c.learning[0])}, {"y", pid_json(c.learning[1])}};
+  if (c.contour) j["learning"]["contour"] = pid_json(*c.contour);
   j["architecture"] = to_string(c.architecture);
   j["lead"] = c.lead;
   j["q"] = c.q_spec().to_string();

@@ -1,6 +1,7 @@
 #include "pdilc/compare/verdict.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "pdilc/base/text_format.hpp"
@@ -11,7 +12,8 @@ namespace {
 
 std::string name_of(ControllerKind k) { return upper_case(to_string(k)); }
 std::string um(double v) { return format_number("%.4g", v) + " µm"; }
-std::string percent(double v) { return format_number("%.0f", 100.0 * v) + " %"; }
+// Two significant digits ("26 %", "0.17 %").
+std::string percent(double v) { return significant(100.0 * v, 2) + " %"; }
 
 const RmsValues& pick(const ConditionResult& c, bool relearned) {
   return relearned ? c.relearned : c.frozen;
@@ -71,51 +73,72 @@ std::string compare_verdict(const CompareOutcome& o) {
        << (!pd || !td ? "both learners must be compared" : "one of them was not tuned") << ".";
     return os.str();
   }
+  // Each condition twice (frozen, relearned): where PDILC is below TDILC, and the ratio range
+  // PDILC / TDILC where it is not.
   std::vector<std::string> holds, fails;
+  double lo = 0.0, hi = 0.0;
   for (const std::string& label : o.conditions) {
     const ConditionResult* p = pd->find(label);
     const ConditionResult* t = td->find(label);
     if (!p || !t || !p->evaluated || !t->evaluated) continue;
     for (bool relearned : {false, true}) {
       const double vp = pick(*p, relearned).rms_contour, vt = pick(*t, relearned).rms_contour;
-      const std::string item = label + (relearned ? " relearned" : " frozen") + " (" + um(vp) +
-                               " against " + um(vt) + ")";
-      (vp < vt ? holds : fails).push_back(item);
+      const std::string item = label + (relearned ? " relearned" : " frozen");
+      if (vp < vt) {
+        holds.push_back(item + " (" + um(vp) + " against " + um(vt) + ")");
+      } else {
+        fails.push_back(item);
+        const double r = vt > 0.0 ? vp / vt : 1.0;
+        lo = fails.size() == 1 ? r : std::min(lo, r);
+        hi = fails.size() == 1 ? r : std::max(hi, r);
+      }
     }
   }
   if (fails.empty()) {
-    os << "The paper's claim holds under every condition: PDILC's contour RMS is below "
-          "TDILC's in "
-       << join(holds) << ".";
+    os << "The paper's claim (PDILC better than TDILC) holds under every condition: " << join(holds)
+       << ".";
     return os.str();
   }
+  const std::string range = format_number("%.3g", lo) +
+                            (hi > lo ? "-" + format_number("%.3g", hi) : std::string()) +
+                            " times TDILC's";
   if (holds.empty())
-    os << "The paper's claim does not hold here under any condition: PDILC's contour RMS is "
-          "above TDILC's in "
-       << join(fails) << ". ";
+    os << "The paper's claim (PDILC better than TDILC) does not hold here under any condition: "
+          "PDILC's contour RMS is "
+       << range << " in all " << fails.size() << " comparisons (frozen and relearned). ";
   else
-    os << "The paper's claim holds in " << join(holds) << ", and does not in " << join(fails)
-       << ". ";
-  // What the numbers point at where it does not.
+    os << "The paper's claim (PDILC better than TDILC) holds here only in " << join(holds)
+       << "; in the other " << fails.size() << " comparisons (" << join(fails)
+       << ") PDILC's contour RMS is " << range << ". ";
+  // What the numbers point at where it does not: the rests, then the motion.
   const ConditionResult* pn = pd->find("nominal");
   if (!pn || !pn->evaluated) pn = pd->conditions.empty() ? nullptr : &pd->conditions.front();
-  if (pn && pn->evaluated) {
-    if (pn->rest_share >= 0.5)
-      os << percent(pn->rest_share) << " of PDILC's squared contour error (frozen, "
-         << pn->condition
-         << ") lies in the rests before and after the motion, where the master stands still "
-            "and a position-indexed table cannot act (its end cells hold the rests, the end "
-            "nodes are pinned): the end treatment, not learning in the position domain, is "
-            "what costs PDILC there.";
+  const ConditionResult* tn = pn ? td->find(pn->condition) : nullptr;
+  if (pn && pn->evaluated && tn && tn->evaluated) {
+    const double motion = pn->frozen.rms_contour * std::sqrt(std::max(0.0, 1.0 - pn->rest_share));
+    os << percent(pn->rest_share) << " of PDILC's squared contour error (" << pn->condition
+       << ", frozen) lies in the rests before and after the motion, where the master stands "
+          "still and a position-indexed table cannot act (its end cells hold the rests, the "
+          "end nodes are pinned). ";
+    if (motion <= tn->frozen.rms_contour)
+      os << "Without them PDILC's contour RMS would be " << um(motion) << ", not above TDILC's "
+         << um(tn->frozen.rms_contour)
+         << ": the end treatment, not learning in the position domain, is what costs PDILC "
+            "here.";
     else
-      os << "Only " << percent(pn->rest_share) << " of PDILC's squared contour error (frozen, "
-         << pn->condition
-         << ") lies in the rests, so the difference is made during the motion: PDILC's "
-            "position cell of "
-         << format_number("%.4g", pd->cell_um) << " µm holds its table over "
-         << format_number("%.3g", pd->cell_samples)
-         << " samples at cruise speed and its slave learns at the measured master position, "
-            "while TDILC learns every sample in time.";
+      os << "Without them PDILC's contour RMS would still be " << um(motion) << ", above TDILC's "
+         << um(tn->frozen.rms_contour) << ": the difference is made during the motion, not by "
+         << "the end treatment alone. "
+         << (pd->cell_samples <= 1.5
+                 ? "PDILC's position cell (" + format_number("%.4g", pd->cell_um) + " µm) spans " +
+                       format_number("%.2g", pd->cell_samples) +
+                       " sample at cruise speed, so the grid's resolution is not the cause; "
+                       "its slave learns at the measured master position, and its tuned gains "
+                       "are those its convergence constraints allow."
+                 : "PDILC's position cell (" + format_number("%.4g", pd->cell_um) + " µm) spans " +
+                       format_number("%.3g", pd->cell_samples) +
+                       " samples at cruise speed: its table is constant over them, a "
+                       "resolution TDILC's time table does not lose.");
   }
   const LearnerResult* cc = o.find(ControllerKind::ccilc);
   if (cc && cc->tuned)

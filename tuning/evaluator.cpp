@@ -127,6 +127,7 @@ LearningSettings Evaluator::learning_settings(const TuneCandidate& c) const {
   ls.dx_um = c.dx_um;
   ls.gains_x = c.learning[0];
   ls.gains_y = c.learning[1];
+  if (ls.controller == ControllerKind::ccilc) ls.gains_contour = c.contour;
   return ls;
 }
 

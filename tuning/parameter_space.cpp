@@ -21,6 +21,10 @@ double parse_number(const std::string& text, const std::string& option) {
 }
 
 PidGains& gains_of(TuneCandidate& c, const std::string& name) {
+  if (name.rfind("learn.c.", 0) == 0) {
+    if (!c.contour) c.contour = PidGains{0.0, 0.0, 0.0};
+    return *c.contour;
+  }
   const int axis = name[name.find('.') + 1] == 'x' ? 0 : 1;
   return name.rfind("fb.", 0) == 0 ? c.feedback[axis] : c.learning[axis];
 }
@@ -31,6 +35,7 @@ double candidate_value(const TuneCandidate& c, const std::string& name) {
   if (name == "q.forget") return c.q_forgetting;
   if (name == "q.cutoff_hz") return c.q_cutoff_hz;
   if (name == "dx") return c.dx_um ? *c.dx_um : 0.0;
+  if (name.rfind("learn.c.", 0) == 0 && !c.contour) return 0.0;
   const PidGains& g = gains_of(const_cast<TuneCandidate&>(c), name);
   const std::string term = name.substr(name.rfind('.') + 1);
   return term == "kp" ? g.kp : term == "ki" ? g.ki : g.kd;
@@ -70,7 +75,14 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
   s.set_free("q.forget", 0.9, 1.0, Scale::linear);
   s.set_free("q.cutoff_hz", 0.5, 200.0, Scale::log);
   s.set_fixed("dx", 0.0);
-  (void)controller;
+  if (controller == ControllerKind::ccilc) {
+    // The contour learning gains of eq. (C3), on the learning gains' ranges (h = Ts); ki fixed
+    // at the axes' mean, which is also the default when they are not set.
+    for (const char* n : {"learn.c.kp", "learn.c.ki", "learn.c.kd"}) s.params_.push_back({n});
+    s.set_free("learn.c.kp", -2.0, 2.0, Scale::linear);
+    s.set_fixed("learn.c.ki", 0.5 * (stage.x.learning.ki + stage.y.learning.ki));
+    s.set_free("learn.c.kd", -2.0 * step, 2.0 * step, Scale::linear);
+  }
   return s;
 }
 

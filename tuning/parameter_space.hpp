@@ -6,7 +6,8 @@
 // Names: fb.x.kp fb.x.ki fb.x.kd fb.y.kp fb.y.ki fb.y.kd (feedback PID),
 //        learn.x.kp learn.x.ki learn.x.kd learn.y.kp learn.y.ki learn.y.kd (learning gains),
 //        q.forget (forgetting factor), q.cutoff_hz (low-pass cutoff; 0 = no low-pass),
-//        dx (PDILC Δx [µm]; 0 = default).
+//        dx (PDILC Δx [µm]; 0 = default),
+//        learn.c.kp learn.c.ki learn.c.kd (CCILC's contour learning gains; CCILC only).
 // Enumerated settings (architecture, lead) are searched outside the continuous search.
 #include <string>
 #include <vector>

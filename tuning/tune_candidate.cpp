@@ -24,6 +24,8 @@ std::string TuneCandidate::describe() const {
     os << (a ? "; " : "") << (a == 0 ? "x" : "y") << ": feedback " << feedback[a].kp << "/"
        << feedback[a].ki << "/" << feedback[a].kd << ", learning " << learning[a].kp << "/"
        << learning[a].ki << "/" << learning[a].kd;
+  if (contour)
+    os << "; contour learning " << contour->kp << "/" << contour->ki << "/" << contour->kd;
   os << "; " << to_string(architecture) << ", m = " << lead << ", Q = " << q_spec().to_string();
   if (dx_um) os << ", dx = " << *dx_um << " µm";
   return os.str();

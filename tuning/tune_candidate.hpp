@@ -13,6 +13,8 @@ namespace pdilc {
 struct TuneCandidate {
   PidGains feedback[2];  // feedback PID per axis (x, y)
   PidGains learning[2];  // PID-type learning gains per axis (eq. (17))
+  // CCILC: the contour learning gains (eq. (C3)); unset: the mean of the axes' gains.
+  std::optional<PidGains> contour;
   Architecture architecture = Architecture::parallel;
   int lead = 1;                 // m
   double q_forgetting = 1.0;    // Q = forgetting * (low-pass or identity)

@@ -47,13 +47,24 @@ TEST_CASE("the verdict follows the numbers", "[compare]") {
   const std::string b = compare_verdict(outcome(0.4, 0.3));  // PDILC better at nominal
   CHECK(a != b);
   CHECK_THAT(a, Catch::Contains("nominal: TDILC (0.3 µm, 25 % below PDILC's 0.4 µm)"));
-  CHECK_THAT(a, Catch::Contains("The paper's claim holds in override:1.25 frozen"));
-  CHECK_THAT(a, Catch::Contains("and does not in nominal frozen (0.4 µm against 0.3 µm)"));
-  // PDILC's error sits in the rests (90 %): the end treatment is named, not the position domain.
-  CHECK_THAT(a, Catch::Contains("90 % of PDILC's squared contour error"));
-  CHECK_THAT(a, Catch::Contains("the end treatment, not learning in the position domain"));
+  CHECK_THAT(a, Catch::Contains("holds here only in override:1.25 frozen (1 µm against 2 µm) and "
+                                "override:1.25 relearned (1 µm against 2 µm); in the other 2 "
+                                "comparisons (nominal frozen and nominal relearned) PDILC's "
+                                "contour RMS is 1.33 times TDILC's."));
+  // PDILC's error sits in the rests (90 %): without them it would be 0.4 sqrt(0.1) = 0.1265 µm,
+  // below TDILC's 0.3 µm, so the end treatment is named, not the position domain.
+  CHECK_THAT(a, Catch::Contains("90 % of PDILC's squared contour error (nominal, frozen)"));
+  CHECK_THAT(a, Catch::Contains("would be 0.1265 µm, not above TDILC's 0.3 µm: the end "
+                                "treatment, not learning in the position domain"));
   CHECK_THAT(b, Catch::Contains("nominal: PDILC (0.3 µm, 25 % below TDILC's 0.4 µm)"));
-  CHECK_THAT(b, Catch::Contains("The paper's claim holds under every condition"));
+  CHECK_THAT(b, Catch::Contains("The paper's claim (PDILC better than TDILC) holds under every "
+                                "condition"));
+  // All against: the ratio range.
+  CompareOutcome worse = outcome(0.3, 0.6);
+  worse.learners[1].conditions[1] = result("override:1.25", 3.0, 5.0);
+  CHECK_THAT(compare_verdict(worse),
+             Catch::Contains("does not hold here under any condition: PDILC's contour RMS is "
+                             "1.5-2.5 times TDILC's in all 4 comparisons"));
   CHECK_THAT(a, Catch::Contains("override:1.25: PDILC (1 µm, 50 % below TDILC's 2 µm)"));
   // CCILC against TDILC at nominal, relearned: 0.5 against 0.3.
   CHECK_THAT(a, Catch::Contains("CCILC moves the nominal relearned contour RMS by +67 %"));
@@ -64,8 +75,12 @@ TEST_CASE("the verdict follows the numbers", "[compare]") {
   c.learners[1].cell_um = 0.2;
   c.learners[1].cell_samples = 1.0;
   const std::string v = compare_verdict(c);
-  CHECK_THAT(v, Catch::Contains("Only 10 % of PDILC's squared contour error"));
-  CHECK_THAT(v, Catch::Contains("position cell of 0.2 µm"));
+  CHECK_THAT(v, Catch::Contains("10 % of PDILC's squared contour error"));
+  CHECK_THAT(v, Catch::Contains("would still be 0.3795 µm, above TDILC's 0.3 µm"));
+  CHECK_THAT(v, Catch::Contains("position cell (0.2 µm) spans 1 sample at cruise speed"));
+  c.learners[1].cell_samples = 4.0;
+  CHECK_THAT(compare_verdict(c), Catch::Contains("spans 4 samples at cruise speed: its table is "
+                                                 "constant over them"));
 }
 
 TEST_CASE("an excluded learner is reported with its reason, never dropped", "[compare]") {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pdilc/plants/stage_file.hpp"
+#include "pdilc/tuning/evaluator.hpp"
 #include "pdilc/tuning/search.hpp"
 
 using namespace pdilc;
@@ -61,4 +62,34 @@ TEST_CASE("Halton points: deterministic for a seed, in the unit cube, low discre
     }
     for (int k = 0; k < 10; ++k) CHECK(std::abs(bins[k] - 50) <= 3);
   }
+}
+
+TEST_CASE("CCILC's contour learning gains are decision variables of its space only", "[tune]") {
+  const Stage& st = builtin_paper_stage();
+  const auto s = ParameterSpace::defaults(st, ControllerKind::ccilc, st.ts_s);
+  CHECK(s.get("learn.c.kp").free);
+  CHECK(s.get("learn.c.kd").free);
+  CHECK(s.get("learn.c.kd").upper == Approx(2.0 * st.ts_s).epsilon(1e-15));
+  CHECK_FALSE(s.get("learn.c.ki").free);
+  CHECK(s.get("learn.c.ki").value == 0.5 * (st.x.learning.ki + st.y.learning.ki));
+  std::vector<double> u(s.dimension(), 0.5);
+  const auto names = s.free_names();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == "learn.c.kp") u[i] = 0.75;  // kp = 1 on [-2, 2]
+  const TuneCandidate c = s.decode(u, TuneCandidate{});
+  REQUIRE(c.contour.has_value());
+  CHECK(c.contour->kp == Approx(1.0).epsilon(1e-12));
+  CHECK_THAT(c.describe(), Catch::Contains("contour learning 1/"));
+  // The evaluator hands them to the setup (eq. (C3)).
+  TuneSettings ts;
+  ts.controller = ControllerKind::ccilc;
+  const Trajectory tr = make_trajectory("triangle", st.ts_s);
+  const Evaluator ev({st}, tr, ts);
+  const LearningSetup setup = resolve_learning(ev.stage_with(c), tr, ev.learning_settings(c));
+  CHECK(setup.contour_gains.kp == c.contour->kp);
+  CHECK(setup.contour_gains.kd == c.contour->kd);
+  // The other learners have no contour gains.
+  auto t = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
+  CHECK_THROWS_WITH(t.apply("learn.c.kp=0.5", "--fix"),
+                    Catch::Contains("--fix: unknown parameter \"learn.c.kp\""));
 }

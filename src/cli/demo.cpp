@@ -8,6 +8,7 @@
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/output_directory.hpp"
 #include "pdilc/base/text_format.hpp"
+#include "pdilc/compare/compare_report.hpp"
 #include "pdilc/export/export_files.hpp"
 #include "pdilc/identification/fit_plot.hpp"
 #include "pdilc/identification/identify.hpp"
@@ -116,14 +117,37 @@ int run_demo(const std::string& out_dir, std::ostream& out, const DemoOptions& o
       << tuned.summary()
       << "\n\nDetails: [tune/report.md](tune/report.md), tuned config `tune/tuned.toml`.\n\n";
   out << md3.str();
+  std::string md3_text = md3.str();
+  md3.str("");
   std::ostringstream md4;
 
-  // 4. Export of the tuned config to the controllers' formats.
+  // 4. The learning laws compared, each tuned with the same budget, under the conditions where
+  // they differ.
+  CompareRequest cr;
+  cr.stage = stage;
+  cr.trajectory = req.trajectory;
+  cr.scenario.settings.iterations = opt.tune_iterations;
+  cr.scenario.settings.long_run_iterations = 0;
+  cr.scenario.settings.max_evals = opt.tune_max_evals;
+  cr.scenario.settings.max_time_s = opt.compare_max_time_s;
+  const CompareOutcome cmp = run_compare(cr);
+  write_compare_report(cmp, dir + "/compare");
+  md3 << "## 4. The learning laws compared (`pdilc compare`, the triangle)\n\nTDILC, PDILC and "
+         "CCILC, each tuned to its converged optimum with the same budget ("
+      << format_number("%.0f", opt.compare_max_time_s)
+      << " s each), then evaluated with the table frozen at the limit and after "
+      << cr.relearn_iterations << " relearning iterations:\n\n"
+      << format_compare_table(cmp) << "\n"
+      << cmp.verdict << "\n\nDetails: [compare/report.md](compare/report.md).\n\n";
+  out << md3.str();
+  md3_text += md3.str();
+
+  // 5. Export of the tuned config to the controllers' formats.
   ExportOptions eo;
   eo.out_dir = dir + "/export";
   eo.name = "pdilc_tuned";
   const ExportReport ex = export_tuned_config(dir + "/tune/tuned.toml", eo);
-  md4 << "## 4. Export (`pdilc export tune/tuned.toml --out export`)\n\n";
+  md4 << "## 5. Export (`pdilc export tune/tuned.toml --out export`)\n\n";
   for (std::size_t i = 0; i < ex.paths.size(); ++i)
     md4 << "- `" << out_dir << "/" << std::filesystem::relative(ex.paths[i], dir).string()
         << "`: " << ex.descriptions[i] << "\n";
@@ -131,7 +155,7 @@ int run_demo(const std::string& out_dir, std::ostream& out, const DemoOptions& o
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   md4 << "\nThe whole demo took " << format_number("%.1f", seconds) << " s.\n";
   out << md4.str();
-  write_file_atomic(dir + "/report.md", md.str() + md2.str() + md3.str() + md4.str());
+  write_file_atomic(dir + "/report.md", md.str() + md2.str() + md3_text + md4.str());
   report.commit();
   out << "\nwrote " << out_dir << "/report.md\n";
   return 0;

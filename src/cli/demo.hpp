@@ -1,6 +1,7 @@
 #pragma once
 // The demo: what `pdilc demo` runs on the paper's stage, step by step: identify the axes from
-// the bundled logs, reproduce the paper's evaluation on the identified models, tune, export.
+// the bundled logs, reproduce the paper's evaluation on the identified models, tune, compare the
+// learning laws, export.
 #include <ostream>
 #include <string>
 
@@ -11,6 +12,8 @@ struct DemoOptions {
   int tune_iterations = 100;  // J of the tuner's objective
   long tune_max_evals = 1200;
   double tune_max_time_s = 60.0;
+  // compare: each learner's tune (TDILC, PDILC, CCILC) gets this budget and tune_max_evals.
+  double compare_max_time_s = 10.0;
 };
 
 // Prints the tables to `out` and writes the report folder `dir`. Returns the exit code.

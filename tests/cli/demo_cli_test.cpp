@@ -14,12 +14,14 @@ namespace fs = std::filesystem;
 TEST_CASE("pdilc demo writes a whole report with finite numbers", "[cli][demo]") {
   const std::string dir = pdilc::test::scratch_dir("demo") + "/report";
   const auto r = pdilc::test::run_cli("demo --out " + dir +
-                                      " --iterations 20 --tune-max-evals 40 --tune-max-time 20");
+                                      " --iterations 20 --tune-max-evals 40 --tune-max-time 20 "
+                                      "--compare-max-time 20");
   INFO(r.out << r.err);
   REQUIRE(r.status == 0);
   REQUIRE(fs::exists(dir + "/report.md"));
   const std::string md = pdilc::test::slurp(dir + "/report.md");
-  for (const char* section : {"## 1. Identification", "## 2.", "## 3.", "## 4."}) {
+  for (const char* section : {"## 1. Identification", "## 2.", "## 3.",
+                              "## 4. The learning laws compared", "## 5. Export"}) {
     INFO(section);
     CHECK(md.find(section) != std::string::npos);
   }
@@ -54,5 +56,7 @@ TEST_CASE("pdilc demo writes a whole report with finite numbers", "[cli][demo]")
   CHECK(files > 10);
   CHECK(figures >= 3);
   CHECK(fs::exists(dir + "/export"));
+  CHECK(fs::exists(dir + "/compare/compare_contour_rms.png"));
+  CHECK(md.find("| ccilc | ") != std::string::npos);
   fs::remove_all(fs::path(dir).parent_path());
 }

@@ -70,6 +70,9 @@ TEST_CASE("a layer sees the layers below it and not those above", "[package][lay
       {"identification", "pdilc/tuning/tune.hpp", false},
       {"tuning", "pdilc/export/export_files.hpp", false},
       {"tuning", "pdilc/identification/identify.hpp", false},
+      {"compare", "pdilc/tuning/tune.hpp", true},
+      {"tuning", "pdilc/compare/comparison.hpp", false},
+      {"compare", "pdilc/export/export_files.hpp", false},
   };
   for (const auto& p : probes) {
     std::string log;

@@ -41,7 +41,7 @@ std::string format_compare_table(const CompareOutcome& o) {
   for (std::size_t i = 0; i < o.conditions.size(); ++i) md << "---:|";
   md << "\n";
   for (const auto& l : o.learners) {
-    md << "| " << to_string(l.learner) << " | ";
+    md << "| " << l.name() << " | ";
     if (!l.tuned) {
       md << "not tuned |";
       for (std::size_t i = 0; i < o.conditions.size(); ++i) md << " - |";
@@ -60,8 +60,13 @@ std::string format_compare_table(const CompareOutcome& o) {
   md << "\nContour RMS [µm]; frozen: the tuned table at its learning limit, adapted to the "
         "condition; relearned: after the relearning iterations from it.\n\n";
   for (const auto& l : o.learners) {
-    md << "- " << to_string(l.learner) << ": ";
-    if (l.tuned)
+    md << "- " << l.name() << ": ";
+    if (l.ends_variant)
+      md << "the tuned " << to_string(l.learner) << " gains with the rests "
+         << (*l.ends_variant == PdilcEnds::time ? "learned in time (a hybrid table)"
+                                                : "in the end cells, end nodes pinned")
+         << "; its own limit, not searched\n";
+    else if (l.tuned)
       md << l.gains.describe() << " (tuned in " << format_number("%.1f", l.tune_seconds) << " s; "
          << (l.certified_monotonic ? "monotonic convergence certified"
                                    : "monotonic convergence NOT certified")
@@ -83,11 +88,15 @@ nlohmann::json compare_to_json(const CompareOutcome& o) {
   for (const auto& l : o.learners) {
     nlohmann::json e;
     e["tuned"] = l.tuned;
+    if (l.ends_variant) {
+      e["variant_of"] = to_string(l.learner);
+      e["ends"] = to_string(*l.ends_variant);
+    }
     if (!l.tuned) {
       e["reason"] = l.reason;
       e["gains"] = nullptr;
       e["conditions"] = nlohmann::json::object();
-      learners[to_string(l.learner)] = e;
+      learners[l.name()] = e;
       continue;
     }
     e["gains"] = gains_json(l.gains);
@@ -106,7 +115,7 @@ nlohmann::json compare_to_json(const CompareOutcome& o) {
         conds[c.condition] = {{"error", c.message}};
     }
     e["conditions"] = conds;
-    learners[to_string(l.learner)] = e;
+    learners[l.name()] = e;
   }
   j["learners"] = learners;
   j["verdict"] = o.verdict;
@@ -139,7 +148,7 @@ std::string write_compare_report(const CompareOutcome& o, const std::string& dir
   for (const auto& l : o.learners)
     for (bool relearned : {false, true}) {
       PlotSeries s;
-      s.title = to_string(l.learner) + std::string(relearned ? " relearned" : " frozen");
+      s.title = l.name() + std::string(relearned ? " relearned" : " frozen");
       s.style = relearned ? "linespoints lw 2 pt 7" : "linespoints lw 1 dt 2 pt 6";
       for (std::size_t i = 0; i < l.conditions.size(); ++i) {
         const auto& c = l.conditions[i];

@@ -33,8 +33,20 @@ bool CompareOutcome::any_compared() const {
 
 const LearnerResult* CompareOutcome::find(ControllerKind k) const {
   for (const auto& l : learners)
-    if (l.learner == k) return &l;
+    if (l.learner == k && !l.ends_variant) return &l;
   return nullptr;
+}
+
+const LearnerResult* CompareOutcome::variant(ControllerKind k) const {
+  for (const auto& l : learners)
+    if (l.learner == k && l.ends_variant) return &l;
+  return nullptr;
+}
+
+std::string LearnerResult::name() const {
+  std::string n = to_string(learner);
+  if (ends_variant) n += std::string("-ends-") + to_string(*ends_variant);
+  return n;
 }
 
 std::vector<ControllerKind> parse_learners(const std::string& list, const std::string& option) {
@@ -67,9 +79,37 @@ double master_peak_u(const Stage& stage, const Trajectory& trajectory) {
 
 namespace {
 
+// The tuned PDILC's gains with the other end treatment: its own limit (noise-free, on the
+// nominal trajectory) and the same conditions.
+LearnerResult end_variant(const LearnerResult& tuned, FrozenController fc,
+                          const Trajectory& trajectory, const std::vector<Condition>& conditions,
+                          int relearn) {
+  LearnerResult r = tuned;
+  r.conditions.clear();
+  const PdilcEnds ends =
+      fc.settings.ends == PdilcEnds::pinned ? PdilcEnds::time : PdilcEnds::pinned;
+  r.ends_variant = ends;
+  fc.settings.ends = ends;
+  fc.setup = resolve_learning(fc.stage, trajectory, fc.settings);
+  LearningStep step(TrialRunner(fc.stage, trajectory, Integrator::exact), fc.setup);
+  LimitOptions lo;
+  lo.keep_trial = false;
+  const LearningLimit lim = converged_limit(step, lo);
+  fc.limit = lim.learned;
+  r.setup = fc.setup.describe();
+  r.limit_rms_contour = lim.rms_contour;
+  r.limit_reached = lim.solved;  // its learning's rho is not analysed here
+  r.certified_monotonic = false;
+  r.tune_seconds = 0.0;
+  for (const Condition& c : conditions)
+    r.conditions.push_back(evaluate_condition(fc, trajectory, c, relearn));
+  return r;
+}
+
 LearnerResult compare_learner(const CompareRequest& req, const Trajectory& trajectory,
                               ControllerKind kind, const std::vector<Condition>& conditions,
-                              const std::atomic<bool>* stop) {
+                              const std::atomic<bool>* stop,
+                              std::optional<LearnerResult>& variant) {
   LearnerResult r;
   r.learner = kind;
   TuneScenario sc = req.scenario;
@@ -104,6 +144,8 @@ LearnerResult compare_learner(const CompareRequest& req, const Trajectory& traje
   }
   for (const Condition& c : conditions)
     r.conditions.push_back(evaluate_condition(fc, trajectory, c, req.relearn_iterations));
+  if (kind == ControllerKind::pdilc && req.pdilc_end_variant)
+    variant = end_variant(r, fc, trajectory, conditions, req.relearn_iterations);
   return r;
 }
 
@@ -123,8 +165,11 @@ CompareOutcome run_compare(const CompareRequest& req, const std::atomic<bool>* s
       // Three significant digits: a label that reads back as the same value.
       c.friction = std::stod(significant(kDefaultFrictionFraction * out.master_peak_u, 3));
   for (const Condition& c : conditions) out.conditions.push_back(c.label());
-  for (ControllerKind k : req.learners)
-    out.learners.push_back(compare_learner(req, trajectory, k, conditions, stop));
+  for (ControllerKind k : req.learners) {
+    std::optional<LearnerResult> variant;
+    out.learners.push_back(compare_learner(req, trajectory, k, conditions, stop, variant));
+    if (variant) out.learners.push_back(*variant);
+  }
   out.verdict = compare_verdict(out);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

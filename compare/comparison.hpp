@@ -24,11 +24,17 @@ struct CompareRequest {
                                        ControllerKind::ccilc};
   std::vector<Condition> conditions = default_conditions();
   int relearn_iterations = 10;
+  // PDILC: also evaluate its tuned gains with the other end treatment (a variant row).
+  bool pdilc_end_variant = true;
   void validate() const;  // throws naming the option
 };
 
 struct LearnerResult {
   ControllerKind learner = ControllerKind::tdilc;
+  // Set for PDILC's end-treatment variant: the tuned PDILC's gains with the other treatment of
+  // the rests (the tuner's is `pinned`; the variant learns them in time, a hybrid table).
+  std::optional<PdilcEnds> ends_variant;
+  std::string name() const;  // "tdilc", ..., "pdilc-ends-time" for the variant
   bool tuned = false;
   std::string reason;  // why not tuned (excluded), one line
   TuneCandidate gains;
@@ -51,7 +57,8 @@ struct CompareOutcome {
   std::string verdict;                  // compare_verdict(*this)
   double seconds = 0.0;
   bool any_compared() const;  // at least one learner evaluated under a condition
-  const LearnerResult* find(ControllerKind k) const;
+  const LearnerResult* find(ControllerKind k) const;     // the learner itself, not a variant
+  const LearnerResult* variant(ControllerKind k) const;  // its end-treatment variant
 };
 
 // Parses "tdilc,pdilc,ccilc" (at least one, no duplicates; fb has nothing to learn).

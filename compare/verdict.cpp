@@ -10,7 +10,7 @@
 namespace pdilc {
 namespace {
 
-std::string name_of(ControllerKind k) { return upper_case(to_string(k)); }
+std::string name_of(const LearnerResult& l) { return upper_case(l.name()); }
 std::string um(double v) { return format_number("%.4g", v) + " µm"; }
 // Two significant digits ("26 %", "0.17 %").
 std::string percent(double v) { return significant(100.0 * v, 2) + " %"; }
@@ -21,18 +21,18 @@ const RmsValues& pick(const ConditionResult& c, bool relearned) {
 
 // "nominal: CCILC best after relearning (0.1 µm, 12 % below TDILC's 0.11 µm)".
 std::string best_sentence(const CompareOutcome& o, const std::string& label, bool relearned) {
-  std::vector<std::pair<double, ControllerKind>> v;
+  std::vector<std::pair<double, std::string>> v;
   for (const auto& l : o.learners)
     if (const ConditionResult* c = l.find(label); c && c->evaluated)
-      v.emplace_back(pick(*c, relearned).rms_contour, l.learner);
+      v.emplace_back(pick(*c, relearned).rms_contour, upper_case(l.name()));
   if (v.empty()) return "";
   std::stable_sort(v.begin(), v.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   std::ostringstream os;
-  os << name_of(v[0].second) << " (" << um(v[0].first);
+  os << v[0].second << " (" << um(v[0].first);
   if (v.size() > 1) {
     const double gap = v[1].first > 0.0 ? (v[1].first - v[0].first) / v[1].first : 0.0;
-    os << ", " << percent(gap) << " below " << name_of(v[1].second) << "'s " << um(v[1].first);
+    os << ", " << percent(gap) << " below " << v[1].second << "'s " << um(v[1].first);
   }
   os << ")";
   return os.str();
@@ -51,7 +51,7 @@ std::string compare_verdict(const CompareOutcome& o) {
   std::ostringstream os;
   // Who is excluded, and why.
   for (const auto& l : o.learners)
-    if (!l.tuned) os << name_of(l.learner) << " is excluded: " << l.reason << ". ";
+    if (!l.tuned) os << name_of(l) << " is excluded: " << l.reason << ". ";
   if (!o.any_compared()) {
     os << "No learner could be compared on " << o.scenario << ".";
     return os.str();
@@ -139,6 +139,24 @@ std::string compare_verdict(const CompareOutcome& o) {
                        format_number("%.3g", pd->cell_samples) +
                        " samples at cruise speed: its table is constant over them, a "
                        "resolution TDILC's time table does not lose.");
+  }
+  // The end treatment alone: the same gains, the rests treated the other way.
+  if (const LearnerResult* pv = o.variant(ControllerKind::pdilc)) {
+    const ConditionResult* a = pd->find("nominal");
+    const ConditionResult* b = pv->find("nominal");
+    const ConditionResult* tdn = td->find("nominal");
+    if (a && b && a->evaluated && b->evaluated && a->frozen.rms_contour > 0.0) {
+      const double d = (b->frozen.rms_contour - a->frozen.rms_contour) / a->frozen.rms_contour;
+      os << " With the same gains and the rests "
+         << (*pv->ends_variant == PdilcEnds::time ? "learned in time (a hybrid table)"
+                                                  : "in pinned end cells")
+         << ", PDILC's converged contour RMS is " << um(b->frozen.rms_contour) << " (nominal) "
+         << "instead of " << um(a->frozen.rms_contour) << ": the end treatment alone moves it by "
+         << format_number("%+.0f", 100.0 * d) << " %"
+         << (tdn && tdn->evaluated && b->frozen.rms_contour < tdn->frozen.rms_contour
+                 ? ", below TDILC's " + um(tdn->frozen.rms_contour) + "."
+                 : ".");
+    }
   }
   const LearnerResult* cc = o.find(ControllerKind::ccilc);
   if (cc && cc->tuned)

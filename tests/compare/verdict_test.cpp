@@ -69,6 +69,20 @@ TEST_CASE("the verdict follows the numbers", "[compare]") {
   // CCILC against TDILC at nominal, relearned: 0.5 against 0.3.
   CHECK_THAT(a, Catch::Contains("CCILC moves the nominal relearned contour RMS by +67 %"));
 
+  // PDILC's end-treatment variant: its nominal number against the pinned one.
+  CompareOutcome e = outcome(0.3, 0.4);
+  LearnerResult hybrid = learner(ControllerKind::pdilc, 0.25, 1.0);
+  hybrid.ends_variant = PdilcEnds::time;
+  e.learners.push_back(hybrid);
+  const std::string ve = compare_verdict(e);
+  CHECK_THAT(ve, Catch::Contains("With the same gains and the rests learned in time (a hybrid "
+                                 "table), PDILC's converged contour RMS is 0.25 µm (nominal) "
+                                 "instead of 0.4 µm: the end treatment alone moves it by -38 %, "
+                                 "below TDILC's 0.3 µm."));
+  CHECK_THAT(ve, Catch::Contains("nominal: PDILC-ENDS-TIME (0.25 µm"));
+  // The claim is about the tuned PDILC, not its variant.
+  CHECK_THAT(ve, Catch::Contains("and does not") || Catch::Contains("in the other 2"));
+
   // Little error in the rests: the verdict points at the motion instead.
   CompareOutcome c = outcome(0.3, 0.4);
   c.learners[1].conditions[0].rest_share = 0.1;

@@ -15,7 +15,9 @@ void CompareRequest::validate() const {
   require(!conditions.empty(), "--conditions: expected at least one condition");
   require(relearn_iterations >= 1 && relearn_iterations <= LearningSettings::kMaxIterations,
           "--relearn ", relearn_iterations, ": expected 1..", LearningSettings::kMaxIterations);
-  scenario.settings.validate();
+  // The tune options every learner shares (budget, architectures, leads): checked before any
+  // tune, so that a bad one is an error, not a reason for every learner's exclusion.
+  (void)scenario.resolved_settings();
 }
 
 const ConditionResult* LearnerResult::find(const std::string& label) const {

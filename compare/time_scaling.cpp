@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/text_format.hpp"
 
 namespace pdilc {
 
@@ -48,7 +49,7 @@ Trajectory scale_trajectory_time(const Trajectory& tr, double factor) {
       out.y[k] = tr.shape->eval(out.x[k]).f;
   }
   if (factor != 1.0)
-    out.description = tr.description + "; at " + std::to_string(factor) + " x the speed";
+    out.description = tr.description + "; at " + significant(factor) + " x the speed";
   return out;
 }
 

@@ -123,8 +123,8 @@ std::string compare_verdict(const CompareOutcome& o) {
     if (motion <= tn->frozen.rms_contour)
       os << "Without them PDILC's contour RMS would be " << um(motion) << ", not above TDILC's "
          << um(tn->frozen.rms_contour)
-         << ": the end treatment, not learning in the position domain, is what costs PDILC "
-            "here.";
+         << ": what separates PDILC from TDILC lies in the rests, not in learning in the "
+            "position domain during the motion.";
     else
       os << "Without them PDILC's contour RMS would still be " << um(motion) << ", above TDILC's "
          << um(tn->frozen.rms_contour) << ": the difference is made during the motion, not by "
@@ -153,9 +153,10 @@ std::string compare_verdict(const CompareOutcome& o) {
          << ", PDILC's converged contour RMS is " << um(b->frozen.rms_contour) << " (nominal) "
          << "instead of " << um(a->frozen.rms_contour) << ": the end treatment alone moves it by "
          << format_number("%+.0f", 100.0 * d) << " %"
-         << (tdn && tdn->evaluated && b->frozen.rms_contour < tdn->frozen.rms_contour
+         << (!tdn || !tdn->evaluated ? "."
+             : b->frozen.rms_contour < tdn->frozen.rms_contour
                  ? ", below TDILC's " + um(tdn->frozen.rms_contour) + "."
-                 : ".");
+                 : ", still not below TDILC's " + um(tdn->frozen.rms_contour) + ".");
     }
   }
   const LearnerResult* cc = o.find(ControllerKind::ccilc);

@@ -26,7 +26,10 @@ void add_compare_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   TuneScenario& sc = o->sc;
   TuneSettings& s = sc.settings;
-  s.max_time_s = 20.0;
+  // Bounded by evaluations, so that the same seed gives the same comparison; the time budget
+  // is a cap that binds only on a slow or loaded machine.
+  s.max_evals = 1200;
+  s.max_time_s = 30.0;
   s.long_run_iterations = 0;  // compare shows the limit, not the run beyond J
   sc.out = "report/compare";
   add_scenario_options(sub, sc.stage, sc.trajectory, sc.axis_x, sc.axis_y);

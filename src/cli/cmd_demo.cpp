@@ -22,6 +22,9 @@ void add_demo_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--tune-max-time", o->demo.tune_max_time_s, "the tuner's time budget [s]")
       ->capture_default_str();
+  sub->add_option("--compare-max-evals", o->demo.compare_max_evals,
+                  "the comparison's evaluation budget per learner's tune")
+      ->capture_default_str();
   sub->add_option("--compare-max-time", o->demo.compare_max_time_s,
                   "the comparison's time budget per learner's tune [s]")
       ->capture_default_str();

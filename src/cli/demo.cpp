@@ -128,14 +128,15 @@ int run_demo(const std::string& out_dir, std::ostream& out, const DemoOptions& o
   cr.trajectory = req.trajectory;
   cr.scenario.settings.iterations = opt.tune_iterations;
   cr.scenario.settings.long_run_iterations = 0;
-  cr.scenario.settings.max_evals = opt.tune_max_evals;
+  cr.scenario.settings.max_evals = opt.compare_max_evals;
   cr.scenario.settings.max_time_s = opt.compare_max_time_s;
   const CompareOutcome cmp = run_compare(cr);
   write_compare_report(cmp, dir + "/compare");
   md3 << "## 4. The learning laws compared (`pdilc compare`, the triangle)\n\nTDILC, PDILC and "
          "CCILC, each tuned to its converged optimum with the same budget ("
+      << opt.compare_max_evals << " evaluations each, at most "
       << format_number("%.0f", opt.compare_max_time_s)
-      << " s each), then evaluated with the table frozen at the limit and after "
+      << " s), then evaluated with the table frozen at the limit and after "
       << cr.relearn_iterations << " relearning iterations:\n\n"
       << format_compare_table(cmp) << "\n"
       << cmp.verdict << "\n\nDetails: [compare/report.md](compare/report.md).\n\n";

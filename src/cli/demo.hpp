@@ -12,8 +12,10 @@ struct DemoOptions {
   int tune_iterations = 100;  // J of the tuner's objective
   long tune_max_evals = 1200;
   double tune_max_time_s = 60.0;
-  // compare: each learner's tune (TDILC, PDILC, CCILC) gets this budget and tune_max_evals.
-  double compare_max_time_s = 10.0;
+  // compare: each learner's tune (TDILC, PDILC, CCILC) gets these budgets (evaluations; the
+  // time a cap).
+  long compare_max_evals = 300;
+  double compare_max_time_s = 15.0;
 };
 
 // Prints the tables to `out` and writes the report folder `dir`. Returns the exit code.

@@ -36,4 +36,5 @@ TEST_CASE("compare bad input: learners, conditions, budget", "[cli][compare]") {
   CHECK_THAT(bad("compare --no-report --max-time -1"),
              Catch::Contains("--max-time -1: expected > 0 [s]"));
   CHECK_THAT(bad("compare --no-report --relearn 0"), Catch::Contains("--relearn 0: expected"));
+  CHECK_THAT(bad("compare --no-report --leads 0"), Catch::Contains("--leads 0"));
 }

@@ -15,7 +15,7 @@ TEST_CASE("pdilc demo writes a whole report with finite numbers", "[cli][demo]")
   const std::string dir = pdilc::test::scratch_dir("demo") + "/report";
   const auto r = pdilc::test::run_cli("demo --out " + dir +
                                       " --iterations 20 --tune-max-evals 40 --tune-max-time 20 "
-                                      "--compare-max-time 20");
+                                      "--compare-max-evals 40 --compare-max-time 20");
   INFO(r.out << r.err);
   REQUIRE(r.status == 0);
   REQUIRE(fs::exists(dir + "/report.md"));

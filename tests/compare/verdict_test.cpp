@@ -54,8 +54,8 @@ TEST_CASE("the verdict follows the numbers", "[compare]") {
   // PDILC's error sits in the rests (90 %): without them it would be 0.4 sqrt(0.1) = 0.1265 µm,
   // below TDILC's 0.3 µm, so the end treatment is named, not the position domain.
   CHECK_THAT(a, Catch::Contains("90 % of PDILC's squared contour error (nominal, frozen)"));
-  CHECK_THAT(a, Catch::Contains("would be 0.1265 µm, not above TDILC's 0.3 µm: the end "
-                                "treatment, not learning in the position domain"));
+  CHECK_THAT(a, Catch::Contains("would be 0.1265 µm, not above TDILC's 0.3 µm: what separates "
+                                "PDILC from TDILC lies in the rests"));
   CHECK_THAT(b, Catch::Contains("nominal: PDILC (0.3 µm, 25 % below TDILC's 0.4 µm)"));
   CHECK_THAT(b, Catch::Contains("The paper's claim (PDILC better than TDILC) holds under every "
                                 "condition"));
@@ -80,6 +80,9 @@ TEST_CASE("the verdict follows the numbers", "[compare]") {
                                  "instead of 0.4 µm: the end treatment alone moves it by -38 %, "
                                  "below TDILC's 0.3 µm."));
   CHECK_THAT(ve, Catch::Contains("nominal: PDILC-ENDS-TIME (0.25 µm"));
+  e.learners.back().conditions[0] = result("nominal", 0.36, 0.36);
+  CHECK_THAT(compare_verdict(e), Catch::Contains("moves it by -10 %, still not below TDILC's "
+                                                 "0.3 µm."));
   // The claim is about the tuned PDILC, not its variant.
   CHECK_THAT(ve, Catch::Contains("and does not") || Catch::Contains("in the other 2"));
 

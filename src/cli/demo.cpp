@@ -130,6 +130,7 @@ int run_demo(const std::string& out_dir, std::ostream& out, const DemoOptions& o
   cr.scenario.settings.long_run_iterations = 0;
   cr.scenario.settings.max_evals = opt.compare_max_evals;
   cr.scenario.settings.max_time_s = opt.compare_max_time_s;
+  cr.scenario.leads = "1";  // as the demo's tune: the small budget is not spread over the leads
   const CompareOutcome cmp = run_compare(cr);
   write_compare_report(cmp, dir + "/compare");
   md3 << "## 4. The learning laws compared (`pdilc compare`, the triangle)\n\nTDILC, PDILC and "

@@ -28,6 +28,7 @@ CompareRequest tiny_request(const Trajectory& tr) {
   s.max_time_s = 300;
   s.threads = 2;
   req.scenario.architectures = "parallel";
+  req.scenario.leads = "1";
   req.conditions = parse_conditions("nominal,override:1.25,master-friction,noise:0.01:0.005");
   req.relearn_iterations = 3;
   return req;

@@ -203,7 +203,9 @@ TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learn
   for (double a = 30.0; high.y.plant.order() < 5; a *= 2.0) {
     high.y.plant = series(high.y.plant, TransferFunction{{1.0, a}, {1.0, a}});
   }
-  auto stage = GENERATE_COPY(st, high);
+  // An index, not GENERATE_COPY(st, high): under Catch2 2.13 that handed the later passes a Stage
+  // in the first pass's dead stack frame (AddressSanitizer: stack-use-after-return).
+  const Stage& stage = GENERATE(0, 1) == 0 ? st : high;
   auto arch = GENERATE(Architecture::parallel, Architecture::serial);
   auto master = GENERATE(0, 1);
   CAPTURE(stage.y.plant.order(), static_cast<int>(arch), master);

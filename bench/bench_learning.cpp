@@ -4,20 +4,15 @@
 // (2 contours x 3 controllers x 200 iterations, no figures) <= 0.5 s.
 #include <benchmark/benchmark.h>
 
+#include "bench_trajectories.hpp"
 #include "pdilc/learning/learning_run.hpp"
 #include "pdilc/plants/stage_file.hpp"
 #include "pdilc/report/reproduce.hpp"
 
 using namespace pdilc;
+using pdilc::bench::triangle_6000;
 
 namespace {
-
-// A triangle of exactly 6000 samples (the size): the built-in one, shortened.
-Trajectory triangle_6000(const Stage& st) {
-  TriangleSpec s = default_triangle_spec();
-  s.motion.length_um = 172.1 * (5999.0 - 200.0 - 400.0) / (6106.0 - 200.0 - 400.0);
-  return make_triangle(st.ts_s, s);
-}
 
 void learning_iterations(benchmark::State& state, ControllerKind kind, bool contour,
                          const std::string& law = "pd") {

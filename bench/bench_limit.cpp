@@ -4,18 +4,14 @@
 // step would start it) at the demo's tuned point; the paper's gains for comparison.
 #include <benchmark/benchmark.h>
 
+#include "bench_trajectories.hpp"
 #include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/plants/stage_file.hpp"
 
 using namespace pdilc;
+using pdilc::bench::triangle_6000;
 
 namespace {
-
-Trajectory triangle_6000(const Stage& st) {
-  TriangleSpec s = default_triangle_spec();
-  s.motion.length_um = 172.1 * (5999.0 - 200.0 - 400.0) / (6106.0 - 200.0 - 400.0);
-  return make_triangle(st.ts_s, s);
-}
 
 // The demo's tuned point (README, "What the demo shows", step 3): PDILC, parallel, m = 1.
 struct Point {

@@ -17,6 +17,7 @@
 #include "pdilc/learning/learning_law.hpp"
 #include "pdilc/plants/stage_file.hpp"
 #include "pdilc/report/convergence_explanation.hpp"
+#include "tests/learning/dense_p_support.hpp"
 
 using namespace pdilc;
 
@@ -63,17 +64,6 @@ LearningSetup pdilc_setup(const Trajectory& tr, const std::string& q, double dx,
   return resolve_learning(builtin_paper_stage(), tr, s);
 }
 
-// Impulse response of the closed loop from learned signal to output, by simulation.
-std::vector<double> impulse(const AxisLoop& loop, Architecture arch, std::size_t n) {
-  std::vector<double> d(n, 0.0), zero(n, 0.0), y(n), u(n);
-  d[0] = 1.0;
-  if (arch == Architecture::parallel)
-    simulate_exact(loop, zero.data(), d.data(), n, y.data(), u.data());
-  else
-    simulate_exact(loop, d.data(), nullptr, n, y.data(), u.data());
-  return y;
-}
-
 std::size_t reflect(long p, long n) {
   while (p < 0 || p >= n) {
     if (p < 0) p = -1 - p;
@@ -118,7 +108,7 @@ Eigen::MatrixXd dense_g(const AxisLoop& loop, const LearningSetup& s, int axis, 
   if (pd) parts.push_back({true, before, M, 0, M, s.coeffs[axis], &s.q});
   if (after > 0)
     parts.push_back({false, before + M, after, N - after, after, s.time_coeffs[axis], &s.q_after});
-  const std::vector<double> h = impulse(loop, s.architecture, N);
+  const std::vector<double> h = test::impulse_response(loop, s.architecture, N);
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(N, N);
   for (std::size_t k = 0; k < N; ++k)
     for (std::size_t j = 0; j < k; ++j) P(k, j) = h[k - j];
@@ -235,7 +225,7 @@ TEST_CASE("TDILC, Q = I, m = 1: G = I - aP - bP' from h, rho from its diagonal, 
   const AxisConvergence r = analyze_axis(loop, s, 0, N, tight());
   const Eigen::MatrixXd G = check_against_dense(loop, s, 0, N, r);
   // eq. (21)-(23): rows y(1..N-1), columns u(0..N-2), p1 = h(1) on the diagonal of P.
-  const std::vector<double> h = impulse(loop, Architecture::parallel, N);
+  const std::vector<double> h = test::impulse_response(loop, Architecture::parallel, N);
   const double a = s.coeffs[0].a, b = s.coeffs[0].b;
   Eigen::MatrixXd T(N - 1, N - 1);
   for (std::size_t i = 0; i + 1 < N; ++i)
@@ -301,7 +291,7 @@ TEST_CASE("Lead m = 2 on a plant with a one-sample delay: triangular, rho = |1 -
   const std::size_t N = 2000;
   const LearningSetup s = tdilc_setup("none", 2);
   const AxisLoop loop = paper_loop(0, 1);
-  const std::vector<double> h = impulse(loop, Architecture::parallel, 4);
+  const std::vector<double> h = test::impulse_response(loop, Architecture::parallel, 4);
   REQUIRE(h[1] == 0.0);
   REQUIRE(h[2] != 0.0);
   const AxisConvergence r = analyze_axis(loop, s, 0, N, tight());
@@ -345,7 +335,7 @@ TEST_CASE("The serial architecture against dense matrices", "[convergence][dense
   REQUIRE(r.spectral_radius == Approx(G.diagonal().cwiseAbs().maxCoeff()).epsilon(1e-13));
   // Serial: p1 = h(1) is the plant's first Markov parameter times the PID's first output for a
   // unit reference step, u(0) = Kp + Kd/Ts + Ki Ts.
-  const std::vector<double> hp = impulse(paper_loop(1), Architecture::parallel, 2);
+  const std::vector<double> hp = test::impulse_response(paper_loop(1), Architecture::parallel, 2);
   REQUIRE(r.first_markov == Approx(hp[1] * (loop.coeffs.ce + loop.coeffs.cs)).epsilon(1e-12));
 }
 
@@ -432,7 +422,7 @@ TEST_CASE("sigma of the Toeplitz G stays below the frequency bound and approache
   REQUIRE(gap_last < 1e-5);
   // The bound itself, from an independent DTFT of a long simulated impulse response.
   const std::size_t K = 400000;
-  const std::vector<double> h = impulse(loop, Architecture::parallel, K);
+  const std::vector<double> h = test::impulse_response(loop, Architecture::parallel, K);
   double hmax = 0.0;
   for (double v : h) hmax = std::max(hmax, std::abs(v));
   REQUIRE(std::abs(h[K - 1]) < 1e-13 * hmax);  // decayed: the truncated DTFT is H

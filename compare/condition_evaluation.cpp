@@ -56,9 +56,13 @@ ConditionResult evaluate_condition(const FrozenController& c, const Trajectory& 
   }
   LearningSettings ls = c.settings;
   ls.iterations = relearn;
-  // The position grid learned on stays the grid (its default Δx depends on the speed).
-  if (ls.controller == ControllerKind::pdilc) ls.dx_um = c.setup.grid.dx;
-  const LearningSetup setup = resolve_learning(stage, trajectory, ls);
+  // PDILC's table is applied as learned: its grid and layout carried over to the trajectory
+  // (the nodes at the master's position, the rests by the sample count). The time-indexed
+  // tables are resampled with the override, as a controller that knows it would.
+  LearningSetup setup = ls.controller == ControllerKind::pdilc
+                            ? carry_over(c.setup, trajectory)
+                            : resolve_learning(stage, trajectory, ls);
+  setup.iterations = relearn;
   Tables tables = transfer_tables(c.setup, setup, c.limit, factor);
   try {
     LearningStep step(TrialRunner(stage, trajectory, integrator), setup);

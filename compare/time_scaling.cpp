@@ -53,24 +53,6 @@ Trajectory scale_trajectory_time(const Trajectory& tr, double factor) {
   return out;
 }
 
-namespace {
-
-// entries [begin, begin + count_from) of `from` resampled into count_to entries appended to out.
-void append_resampled(const std::vector<double>& from, std::size_t begin, std::size_t count_from,
-                      std::size_t count_to, double factor, std::vector<double>& out) {
-  if (count_to == 0) return;
-  if (count_from == 0) {
-    out.insert(out.end(), count_to, 0.0);
-    return;
-  }
-  const std::vector<double> part(from.begin() + static_cast<std::ptrdiff_t>(begin),
-                                 from.begin() + static_cast<std::ptrdiff_t>(begin + count_from));
-  const std::vector<double> r = resample_time(part, factor, count_to);
-  out.insert(out.end(), r.begin(), r.end());
-}
-
-}  // namespace
-
 Tables transfer_tables(const LearningSetup& from, const LearningSetup& to, const Tables& learned,
                        double factor) {
   require(from.controller == to.controller, "transfer_tables: different controllers");
@@ -83,17 +65,15 @@ Tables transfer_tables(const LearningSetup& from, const LearningSetup& to, const
       out[a] = resample_time(l, factor, to.table_size());
       continue;
     }
+    // PDILC: the table is indexed by the path (its nodes) and by the sample count in its
+    // rests (carry_over()): applied as it is.
     require(from.grid.nodes == to.grid.nodes && from.grid.dx == to.grid.dx &&
-                from.grid.x0 == to.grid.x0,
+                from.grid.x0 == to.grid.x0 && from.grid.positions == to.grid.positions &&
+                from.table_size() == to.table_size(),
             "transfer_tables: the position grid differs (", from.grid.nodes, " nodes of ",
             from.grid.dx, " µm from ", from.grid.x0, " against ", to.grid.nodes, " of ", to.grid.dx,
-            " from ", to.grid.x0, ")");
-    out[a].reserve(to.table_size());
-    append_resampled(l, 0, from.rest_before, to.rest_before, factor, out[a]);
-    out[a].insert(out[a].end(), l.begin() + static_cast<std::ptrdiff_t>(from.rest_before),
-                  l.begin() + static_cast<std::ptrdiff_t>(from.rest_before + from.grid_points));
-    append_resampled(l, from.rest_before + from.grid_points, from.rest_after, to.rest_after, factor,
-                     out[a]);
+            " from ", to.grid.x0, "): expected the setup carried over (carry_over)");
+    out[a] = l;
   }
   return out;
 }

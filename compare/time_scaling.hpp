@@ -3,9 +3,9 @@
 // trajectory's time axis is scaled by 1/F (sample k of the new trajectory is the old one at the
 // fractional sample k F), its geometry unchanged; a learned table follows the way the controller
 // indexes it: a time-indexed table (TDILC, CCILC) is resampled onto the scaled time axis, what a
-// controller with a feed-rate override does with it, while PDILC's position cells are indexed by
-// the master's position and are used as they are (only the time-indexed rests of its hybrid
-// table are resampled).
+// controller with a feed-rate override does with it, while PDILC's table is indexed by the
+// master's position (its rests by the sample count since the trial started and since the
+// master arrived) and is used as it is, on its setup carried over (carry_over()).
 #include <cstddef>
 #include <vector>
 
@@ -31,8 +31,7 @@ Trajectory scale_trajectory_time(const Trajectory& trajectory, double factor);
 
 // The tables `learned` (of setup `from`) as the controller of setup `to` (the same controller
 // resolved on the trajectory at `factor` x the speed) applies them: time-indexed tables
-// resampled; PDILC's position cells copied (the grids must be the same: throws otherwise) and
-// its time-indexed rests resampled.
+// resampled; PDILC's tables copied (`to` must be `from` carried over: throws otherwise).
 Tables transfer_tables(const LearningSetup& from, const LearningSetup& to, const Tables& learned,
                        double factor);
 

@@ -24,13 +24,23 @@ TrialTrace run_tuned_trial(const TunedConfig& c, const Trajectory& tr) {
     return trace;
   }
   // PDILC, as run_learning applies the tables: the master's at its reference (known before the
-  // trial), the slave's at the master's measured position at each sample.
+  // trial), the slave's there too (--index commanded) or at the master's measured position at
+  // each sample (--index measured).
   const int m = c.learning.master;
   require(c.rest_before + c.rest_after < n, "tuned config: the time-indexed rests (", c.rest_before,
           " + ", c.rest_after, " samples) do not fit the trajectory ", tr.name, " of ", n,
           " samples");
+  const std::vector<double>& ref_m = m == 0 ? tr.x : tr.y;
   std::vector<double> master_l(n);
-  lookup_position_table(c.table_view(m, n), (m == 0 ? tr.x : tr.y).data(), n, master_l.data());
+  lookup_position_table(c.table_view(m, n), ref_m.data(), n, master_l.data());
+  if (c.learning.index == PdilcIndex::commanded) {
+    // The slave's table at the commanded master position too: both known before the trial.
+    std::vector<double> slave_l(n);
+    lookup_position_table(c.table_view(1 - m, n), ref_m.data(), n, slave_l.data());
+    runner.run(m == 0 ? master_l.data() : slave_l.data(), m == 0 ? slave_l.data() : master_l.data(),
+               arch, trace);
+    return trace;
+  }
   runner.run_position(m, master_l.data(), c.table_view(1 - m, n), arch, trace);
   return trace;
 }

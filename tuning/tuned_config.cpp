@@ -51,6 +51,9 @@ void TunedConfig::validate() const {
   if (learning.controller == ControllerKind::pdilc) {
     require(std::isfinite(grid.dx) && grid.dx > 0.0, "tuned config: feedforward.dx_um = ", grid.dx,
             ": expected > 0");
+    require(!grid.sample_grid() || grid.positions.size() == grid.nodes,
+            "tuned config: feedforward.nodes_um has ", grid.positions.size(),
+            " positions: expected nodes = ", grid.nodes);
     require(grid.nodes + rest_before + rest_after == feedforward[0].size(),
             "tuned config: feedforward.nodes = ", grid.nodes, " with rest_before = ", rest_before,
             " and rest_after = ", rest_after, " but the tables have ", feedforward[0].size(),
@@ -87,7 +90,8 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
       .integer("lead", L.lead)
       .integer("iterations", L.iterations)
       .text("master", L.master == 0 ? "x" : "y");
-  if (L.controller == ControllerKind::pdilc) w.text("ends", to_string(L.ends));
+  if (L.controller == ControllerKind::pdilc)
+    w.text("ends", to_string(L.ends)).text("index", to_string(L.index));
   if (L.dx_um) w.number("dx_um", *L.dx_um);
   w.table("result")
       .number("rms_x", c.rms_x)
@@ -101,14 +105,17 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
         .number("freq_sup", c.certificate[a].freq_sup);
   write_stage(w, c.stage, "stage");
   w.table("feedforward").text("source", c.feedforward_source);
-  if (L.controller == ControllerKind::pdilc)
+  if (L.controller == ControllerKind::pdilc) {
     w.text("index", "master_position")
+        .text("grid", c.grid.sample_grid() ? "samples" : "uniform")
         .number("x0_um", c.grid.x0)
         .number("dx_um", c.grid.dx)
         .integer("nodes", static_cast<long long>(c.grid.nodes))
         .integer("rest_before", static_cast<long long>(c.rest_before))
         .integer("rest_after", static_cast<long long>(c.rest_after));
-  else
+    // The sample grid's nodes: the master reference's positions while it moves [µm].
+    if (c.grid.sample_grid()) w.numbers("nodes_um", c.grid.positions, 8);
+  } else
     w.text("index", "time")
         .number("ts_s", c.stage.ts_s)
         .integer("samples", static_cast<long long>(c.feedforward[0].size()));
@@ -142,7 +149,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   c.integrator = sc.string_or("integrator", "exact");
   const TomlTable l = root.table("learning");
   l.allow_only(
-      {"controller", "architecture", "q", "lead", "iterations", "master", "ends", "dx_um"});
+      {"controller", "architecture", "q", "lead", "iterations", "master", "ends", "index",
+       "dx_um"});
   try {
     c.learning.controller = parse_controller(l.string_or("controller", ""));
     c.learning.architecture = parse_architecture(l.string_or("architecture", "parallel"));
@@ -159,6 +167,11 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   const std::string ends = l.string_or("ends", "pinned");
   if (ends != "time" && ends != "pinned") l.fail_at("ends", "expected \"time\" or \"pinned\"");
   c.learning.ends = parse_pdilc_ends(ends);
+  // ... and no `index`: their slave looked its table up at the measured master position.
+  const std::string index_text = l.string_or("index", "measured");
+  if (index_text != "commanded" && index_text != "measured")
+    l.fail_at("index", "expected \"commanded\" or \"measured\"");
+  c.learning.index = parse_pdilc_index(index_text);
   c.learning.dx_um = l.optional_number("dx_um");
   const TomlTable r = root.table("result");
   r.allow_only({"rms_x", "rms_y", "rms_contour", "baseline_rms_contour", "certificate"});
@@ -175,8 +188,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   }
   c.stage = stage_from_table(root.table("stage"));
   const TomlTable ff = root.table("feedforward");
-  ff.allow_only({"source", "index", "x0_um", "dx_um", "nodes", "rest_before", "rest_after", "ts_s",
-                 "samples", "x", "y"});
+  ff.allow_only({"source", "index", "grid", "x0_um", "dx_um", "nodes", "nodes_um", "rest_before",
+                 "rest_after", "ts_s", "samples", "x", "y"});
   // Configs written before the limit's tables were exported have no source: their tables are
   // the tuned run's last.
   c.feedforward_source = ff.string_or("source", "iterations");
@@ -209,6 +222,20 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
     c.rest_after = ff.integer_or<std::size_t>("rest_after", 0, kMaxTrialSamples, 0);
     require_length("nodes", nodes + static_cast<long>(c.rest_before + c.rest_after));
     c.grid.nodes = static_cast<std::size_t>(nodes);
+    const std::string grid = ff.string_or("grid", "uniform");
+    if (grid != "uniform" && grid != "samples")
+      ff.fail_at("grid", "expected \"uniform\" or \"samples\"");
+    if (grid == "samples") {
+      std::vector<double> positions = ff.numbers("nodes_um");
+      if (static_cast<long>(positions.size()) != nodes)
+        ff.fail_at("nodes_um", "nodes = " + std::to_string(nodes) + " but nodes_um has " +
+                                   std::to_string(positions.size()) + " positions");
+      try {
+        c.grid = PositionGrid::from_nodes(std::move(positions));
+      } catch (const Error& e) {
+        ff.fail_at("nodes_um", e.what());
+      }
+    }
     if (c.learning.dx_um && std::abs(*c.learning.dx_um - c.grid.dx) > 1e-12 * c.grid.dx)
       ff.fail_at("dx_um", "the table's grid step differs from learning.dx_um = " +
                               toml_float(*c.learning.dx_um, "learning.dx_um"));
@@ -228,7 +255,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
 }
 
 PositionTable TunedConfig::table_view(int axis, std::size_t samples) const {
-  PositionTable v{&grid, feedforward[axis].data(), rest_before, PositionTable::kNever};
+  PositionTable v{&grid,      feedforward[axis].data(), rest_before, PositionTable::kNever,
+                  rest_before, rest_after};
   if (rest_after > 0) v.k_end = samples - rest_after;
   return v;
 }
@@ -253,8 +281,10 @@ TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr,
   c.learning.gains_x.reset();
   c.learning.gains_y.reset();
   if (setup.controller == ControllerKind::pdilc) {
-    c.learning.dx_um = setup.grid.dx;
+    // A uniform grid records its step; the sample grid is its nodes (feedforward.nodes_um).
+    if (!setup.grid.sample_grid()) c.learning.dx_um = setup.grid.dx;
     c.learning.ends = setup.ends;
+    c.learning.index = setup.index;
     c.grid = setup.grid;
     c.rest_before = setup.rest_before;
     c.rest_after = setup.rest_after;

@@ -88,7 +88,7 @@ int run_analyze(const AnalyzeOptions& o) {
         (s.master == 0 ? c.x : c.y)[k] = V * c.t[k];
         (s.master == 0 ? c.y : c.x)[k] = 0.0;
       }
-      if (!s.dx_um) s.dx_um = setup.step;
+      if (!s.dx_um && !setup.grid.sample_grid()) s.dx_um = setup.step;
       setup = resolve_learning(stage, c, s);
       analysed = c;
       std::ostringstream os;

@@ -102,7 +102,12 @@ void LearningOptions::add_to(CLI::App* app, const std::string& default_controlle
   app->add_option("--master", master, "PDILC master axis: x | y")->capture_default_str();
   app->add_option("--ends", ends,
                   "PDILC's rests at the ends: time (learned in time, a hybrid table) | pinned "
-                  "(position table only, end nodes pinned to zero)")
+                  "(position table only, end nodes pinned to zero: the paper-literal table)")
+      ->capture_default_str();
+  app->add_option("--index", index,
+                  "PDILC's slave lookup: commanded (at the commanded master position, one node "
+                  "per reference sample) | measured (at the measured master position on the "
+                  "uniform dx grid: the paper's reading)")
       ->capture_default_str();
   app->add_option("--learn-x", learn_x,
                   "x learning gains KP,KI,KD (default: the stage's [x.learning])");
@@ -134,6 +139,7 @@ LearningSettings LearningOptions::settings() const {
   require(master == "x" || master == "y", "--master ", master, ": expected x or y");
   s.master = master == "x" ? 0 : 1;
   s.ends = parse_pdilc_ends(ends);
+  s.index = parse_pdilc_index(index);
   if (!learn_x.empty()) s.gains_x = parse_gains(learn_x, "--learn-x");
   if (!learn_y.empty()) s.gains_y = parse_gains(learn_y, "--learn-y");
   s.law = LawSpec::parse(law);

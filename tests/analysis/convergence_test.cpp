@@ -86,80 +86,65 @@ Eigen::MatrixXd dense_q(const QFilter& q, std::size_t M) {
   return (F.transpose() * FS).middleRows(P, M);
 }
 
-// G = (R - A Psi P Phi) P0 Q E, every factor built explicitly from the setup: the table's
-// parts (TDILC: the N samples; PDILC: a time-indexed rest before the move, the nodes, a rest
-// after it, or the nodes alone with the ends pinned, P0), each with its coefficients and Q.
+// G = (R - A Psi P Phi) P0 Q E, every factor built explicitly from the setup: the table as one
+// sequence (TDILC: the N samples; PDILC: a time-indexed rest before the move, the nodes, a rest
+// after it, or the nodes alone with the ends pinned, P0), each entry with its coefficients,
+// one Q over the whole table.
 Eigen::MatrixXd dense_g(const AxisLoop& loop, const LearningSetup& s, int axis, std::size_t N) {
   const bool pd = s.controller == ControllerKind::pdilc;
   const std::size_t m = static_cast<std::size_t>(s.lead);
-  struct DensePart {
-    bool position;
-    std::size_t table, n, first, available;
-    LearningCoefficients c;
-    const QFilter* q;
-  };
-  std::vector<DensePart> parts;
   const std::size_t before = pd ? s.rest_before : 0, after = pd ? s.rest_after : 0;
   const std::size_t M = pd ? s.grid.nodes : N, T = before + M + after;
-  if (!pd) parts.push_back({false, 0, N, 0, N, s.coeffs[axis], &s.q});
-  if (before > 0)
-    parts.push_back(
-        {false, 0, before, 0, std::min(N, before + m), s.time_coeffs[axis], &s.q_before});
-  if (pd) parts.push_back({true, before, M, 0, M, s.coeffs[axis], &s.q});
-  if (after > 0)
-    parts.push_back({false, before + M, after, N - after, after, s.time_coeffs[axis], &s.q_after});
   const std::vector<double> h = test::impulse_response(loop, s.architecture, N);
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(N, N);
   for (std::size_t k = 0; k < N; ++k)
     for (std::size_t j = 0; j < k; ++j) P(k, j) = h[k - j];
-  // Phi (N x T): the entry each sample applies, written out; Psi: the errors of every part.
+  // Phi (N x T): the entry each sample applies at the master reference, written out (the
+  // sample grid interpolates between two nodes); Psi (T x N): the error row of every entry.
   Eigen::MatrixXd Phi = Eigen::MatrixXd::Zero(N, T);
+  const std::size_t k_arrive = after > 0 ? N - after : N;
   for (std::size_t k = 0; k < N; ++k) {
-    std::size_t t = k;
-    if (pd)
-      t = k < before                    ? k
-          : k >= N - after && after > 0 ? before + M + (k - (N - after))
-                                        : before + s.grid.cell(s.master_ref_positions[k]);
-    Phi(k, t) = 1.0;
-  }
-  std::size_t rows = 0;
-  for (const auto& p : parts) rows += p.available;
-  Eigen::MatrixXd Psi = Eigen::MatrixXd::Zero(rows, N);
-  std::vector<std::size_t> eg_off;
-  std::size_t r0 = 0;
-  for (const auto& p : parts) {
-    eg_off.push_back(r0);
-    for (std::size_t i = 0; i < p.available; ++i) {
-      if (p.position) {
-        const Crossings& c = s.master_ref_crossings;
-        Psi(r0 + i, c.k_lo[i]) += 1.0 - c.w[i];
-        Psi(r0 + i, c.k_hi[i]) += c.w[i];
-      } else {
-        Psi(r0 + i, p.first + i) = 1.0;
-      }
+    if (!pd) {
+      Phi(k, k) = 1.0;
+    } else if (k < before) {
+      Phi(k, k) = 1.0;
+    } else if (k >= k_arrive) {
+      Phi(k, before + M + (k - k_arrive)) = 1.0;
+    } else {
+      const double x = s.master_ref_positions[k];
+      const std::size_t c = s.grid.cell(x);
+      const double w = s.grid.weight(c, x);
+      Phi(k, before + c) += 1.0 - w;
+      if (w != 0.0) Phi(k, before + c + 1) += w;
     }
-    r0 += p.available;
+  }
+  Eigen::MatrixXd Psi = Eigen::MatrixXd::Zero(T, N);
+  for (std::size_t i = 0; i < T; ++i) {
+    if (!pd || i < before) {
+      Psi(i, i) = 1.0;
+    } else if (i < before + M) {
+      const Crossings& c = s.master_ref_crossings;
+      Psi(i, c.k_lo[i - before]) += 1.0 - c.w[i - before];
+      Psi(i, c.k_hi[i - before]) += c.w[i - before];
+    } else {
+      Psi(i, k_arrive + (i - before - M)) = 1.0;
+    }
   }
   const Eigen::MatrixXd X = Psi * P * Phi;
-  std::size_t d = 0;
-  for (const auto& p : parts) d += std::min(p.n, p.available - m);
-  Eigen::MatrixXd RA = Eigen::MatrixXd::Zero(d, T), QE = Eigen::MatrixXd::Zero(T, d);
-  std::size_t v0 = 0;
-  for (std::size_t pi = 0; pi < parts.size(); ++pi) {
-    const DensePart& p = parts[pi];
-    const std::size_t u = std::min(p.n, p.available - m);
-    for (std::size_t i = 0; i < u; ++i) {
-      RA.row(v0 + i) = -p.c.a * X.row(eg_off[pi] + i + m) - p.c.b * X.row(eg_off[pi] + i + m - 1);
-      RA(v0 + i, p.table + i) += 1.0;
-    }
-    const Eigen::MatrixXd Q = dense_q(*p.q, p.n);
-    for (std::size_t i = 0; i < p.n; ++i)  // E: the entries beyond u hold the last updated one
-      QE.block(p.table, v0 + std::min(i, u - 1), p.n, 1) += Q.col(i);
-    if (p.position && s.ends == PdilcEnds::pinned) {  // P0: the pinned end nodes
-      QE.row(p.table).setZero();
-      QE.row(p.table + p.n - 1).setZero();
-    }
-    v0 += u;
+  const std::size_t u = T - m;
+  Eigen::MatrixXd RA = Eigen::MatrixXd::Zero(u, T), QE = Eigen::MatrixXd::Zero(T, u);
+  for (std::size_t i = 0; i < u; ++i) {
+    const bool node = !pd || (i >= before && i < before + M);
+    const LearningCoefficients& c = node ? s.coeffs[axis] : s.time_coeffs[axis];
+    RA.row(i) = -c.a * X.row(i + m) - c.b * X.row(i + m - 1);
+    RA(i, i) += 1.0;
+  }
+  const Eigen::MatrixXd Q = dense_q(s.q, T);
+  for (std::size_t i = 0; i < T; ++i)  // E: the entries beyond u hold the last updated one
+    QE.col(std::min(i, u - 1)) += Q.col(i);
+  if (pd && s.ends == PdilcEnds::pinned) {  // P0: the pinned end nodes
+    QE.row(0).setZero();
+    QE.row(T - 1).setZero();
   }
   return RA * QE;
 }
@@ -377,7 +362,7 @@ TEST_CASE("PDILC on a grid that differs from the samples against dense matrices"
       REQUIRE(!r.freq_exact);  // 1.5 samples per grid step: the LTI equivalent is approximate
     }
   }
-  // With a low-pass Q per part (nodes at the grid's rate, rests at 1/Ts): G against dense.
+  // With one low-pass Q over the whole table (at the grid's rate): G against dense.
   const LearningSetup s = pdilc_setup(tr, "lowpass:2:20", 0.3);
   const AxisLoop loop = paper_loop(1);
   const AxisConvergence r = analyze_axis(loop, s, 1, tr.size(), tight());
@@ -525,14 +510,18 @@ TEST_CASE("eq. (24): PDILC's master axis converges to the predicted error and ta
       for (std::size_t k = 0; k < N; ++k) e[k] = tr.x[k] - y[k];
       if (j == 1200) break;
       sample_at_crossings(s.master_ref_crossings, e.data(), eg.data());
-      for (std::size_t i = 0; i < B; ++i)  // the rest before: errors run into the move
-        next[i] = q * (table[i] + at * e[i + 1] + bt * e[i]);
-      for (std::size_t i = 0; i + 1 < M; ++i)
-        next[B + i] = q * (table[B + i] + a * eg[i + 1] + b * eg[i]);
-      next[B + M - 1] = next[B + M - 2];
-      for (std::size_t i = 0; i + 1 < A; ++i)
-        next[B + M + i] = q * (table[B + M + i] + at * e[N - A + i + 1] + bt * e[N - A + i]);
-      if (A > 0) next[T - 1] = next[T - 2];
+      // The table's errors as one sequence: the rest before at its samples, the nodes where the
+      // reference passes them (from the first sample of the move), the rest after at its
+      // samples; the stencil runs across the joins, the last entry holds.
+      std::vector<double> E(T);
+      for (std::size_t i = 0; i < B; ++i) E[i] = e[i];
+      for (std::size_t i = 0; i < M; ++i) E[B + i] = eg[i];
+      for (std::size_t i = 0; i < A; ++i) E[B + M + i] = e[N - A + i];
+      for (std::size_t i = 0; i + 1 < T; ++i) {
+        const bool node = i >= B && i < B + M;
+        next[i] = q * (table[i] + (node ? a : at) * E[i + 1] + (node ? b : bt) * E[i]);
+      }
+      next[T - 1] = next[T - 2];
       if (ends == PdilcEnds::pinned) next[0] = next[M - 1] = 0.0;
       table.swap(next);
     }

@@ -195,7 +195,7 @@ TEST_CASE("a PDILC trial in one pass equals master, lookup, then slave", "[learn
   std::vector<double> master_l(n), table(before + grid.nodes + after);
   for (std::size_t k = 0; k < n; ++k) master_l[k] = 0.3 * std::sin(0.01 * k);
   for (std::size_t i = 0; i < table.size(); ++i) table[i] = 0.5 * std::cos(0.02 * i);
-  const PositionTable view{&grid, table.data(), before, n - after};
+  const PositionTable view{&grid, table.data(), before, n - after, before, after};
 
   // A plant of order 5 takes the pair kernel's fallback (one axis after the other).
   Stage high = st;

@@ -74,12 +74,13 @@ class AxisAnalysis {
     r_.lead_diag_max = *std::max_element(diag_.begin(), diag_.end());
     if (r_.position_domain) {
       // Samples per position cell (the node part of the table).
-      const auto& nodes = it_.parts()[it_.position_part()];
-      std::vector<std::size_t> count(nodes.entries, 0);
+      const auto& part = it_.parts()[it_.position_part()];
+      const std::size_t b = part.inner_begin, e = part.inner_end;
+      std::vector<std::size_t> count(e - b, 0);
       for (auto t : it_.sample_entries())
-        if (t >= nodes.table && t < nodes.table + nodes.entries)
-          r_.max_cell_samples = std::max(r_.max_cell_samples, ++count[t - nodes.table]);
-      for (std::size_t i = 0; i < nodes.updated; ++i) r_.empty_cells += count[i] ? 0 : 1;
+        if (t >= b && t < e) r_.max_cell_samples = std::max(r_.max_cell_samples, ++count[t - b]);
+      for (std::size_t i = b; i < std::min(e, part.updated); ++i)
+        r_.empty_cells += count[i - b] ? 0 : 1;
     }
     if (law) {
       // L is not causal: G is full. On the loop it was built for, with a scalar Q, symmetric.
@@ -103,10 +104,8 @@ class AxisAnalysis {
   void frequency() {
     if (!r_.feedback_stable || !(o_.frequency || o_.norm2)) return;
     // PDILC: samples per grid step at the nominal master speed.
-    const double rsteps =
-        r_.position_domain ? setup_.step / (setup_.nominal_speed_um_s * loop_.plant.ts_s) : 1.0;
-    const double rate_hz =
-        r_.position_domain ? setup_.nominal_speed_um_s / setup_.step : 1.0 / loop_.plant.ts_s;
+    const double rate_hz = r_.position_domain ? setup_.grid_rate_hz() : 1.0 / loop_.plant.ts_s;
+    const double rsteps = 1.0 / (rate_hz * loop_.plant.ts_s);
     LtiEquivalent lti(ss_, rsteps, r_.feedback_pole_radius, m_ + 2);
     r_.freq_exact = lti.rational();
     const FrequencyData fd = frequency_grid(lti, o_.frequency_points, rate_hz);

@@ -17,13 +17,7 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
   require(setup.lead >= 1, "convergence analysis: lead ", setup.lead, ": expected >= 1");
   m_ = static_cast<std::size_t>(setup.lead);
   pdilc_ = setup.controller == ControllerKind::pdilc;
-  const auto part = [&](bool position, std::size_t table, std::size_t entries, std::size_t first,
-                        std::size_t available, const LearningCoefficients& c, const QFilter& q) {
-    Part p;
-    p.position = position, p.table = table, p.entries = entries, p.first = first;
-    p.available = available, p.coeffs = c, p.q = q;
-    parts_.push_back(p);
-  };
+  Part p;
   if (!pdilc_) {
     require(samples > m_ + 1, "convergence analysis: samples = ", samples,
             ": expected more than lead + 1 = ", m_ + 1);
@@ -35,9 +29,15 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
               ": the model-based law was built for ", law_->model().samples(),
               " samples (resolve_model_laws)");
     }
-    part(false, 0, N_, 0, N_, setup.coeffs[axis], setup.q);
+    p.entries = p.available = N_;
+    p.rows.k_lo.resize(N_), p.rows.k_hi.resize(N_), p.rows.w.assign(N_, 0.0);
     entry_.resize(N_);
-    for (std::size_t k = 0; k < N_; ++k) entry_[k] = static_cast<std::uint32_t>(k);
+    weight_.assign(N_, 0.0);
+    for (std::size_t k = 0; k < N_; ++k) {
+      p.rows.k_lo[k] = p.rows.k_hi[k] = entry_[k] = static_cast<std::uint32_t>(k);
+    }
+    p.coeffs = p.outer = setup.coeffs[axis];
+    p.inner_begin = 0, p.inner_end = N_;
   } else {
     const std::size_t n = setup.master_ref_positions.size();
     require(samples == n, "convergence analysis: samples = ", samples,
@@ -54,19 +54,37 @@ LiftedIteration::LiftedIteration(const AxisLoop& loop, const LearningSetup& setu
             " nodes: expected more than lead + 1 = ", m_ + 1);
     pinned_ = setup.ends == PdilcEnds::pinned;
     const std::size_t before = setup.rest_before, after = setup.rest_after;
-    // The rest before the move learns from the errors up to m samples into the move.
-    if (before > 0)
-      part(false, 0, before, 0, std::min(N_, before + m_), setup.time_coeffs[axis], setup.q_before);
-    main_ = parts_.size();
-    part(true, before, M_, 0, M_, setup.coeffs[axis], setup.q);
-    if (after > 0)
-      part(false, before + M_, after, N_ - after, after, setup.time_coeffs[axis], setup.q_after);
+    p.position = true, p.pinned = pinned_;
+    p.entries = p.available = T_;
+    // The rows in table order: the rest before the move its samples, the nodes the passages of
+    // the master reference, the rest after it its samples (learning_step.cpp builds the same
+    // sequence from a trial).
+    const Crossings& c = setup.master_ref_crossings;
+    p.rows.k_lo.resize(T_), p.rows.k_hi.resize(T_), p.rows.w.assign(T_, 0.0);
+    for (std::size_t i = 0; i < before; ++i)
+      p.rows.k_lo[i] = p.rows.k_hi[i] = static_cast<std::uint32_t>(std::min(i, N_ - 1));
+    for (std::size_t i = 0; i < M_; ++i) {
+      p.rows.k_lo[before + i] = c.k_lo[i], p.rows.k_hi[before + i] = c.k_hi[i];
+      p.rows.w[before + i] = c.w[i];
+    }
+    for (std::size_t j = 0; j < after; ++j)
+      p.rows.k_lo[before + M_ + j] = p.rows.k_hi[before + M_ + j] =
+          static_cast<std::uint32_t>(std::min(setup.k_arrive + j, N_ - 1));
+    p.coeffs = setup.coeffs[axis];
+    p.outer = setup.time_coeffs[axis];
+    p.inner_begin = before, p.inner_end = before + M_;
     const PositionTable view = setup.table_view(nullptr);
     entry_.resize(N_);
-    for (std::size_t k = 0; k < N_; ++k)
-      entry_[k] = static_cast<std::uint32_t>(view.entry(k, setup.master_ref_positions[k]));
-    crossings_ = setup.master_ref_crossings;
+    weight_.assign(N_, 0.0);
+    for (std::size_t k = 0; k < N_; ++k) {
+      const double x = setup.master_ref_positions[k];
+      const std::size_t t = view.entry(k, x);
+      entry_[k] = static_cast<std::uint32_t>(t);
+      if (t >= before && t < before + M_) weight_[k] = setup.grid.weight(t - before, x);
+    }
   }
+  p.q = setup.q;
+  parts_.push_back(p);
   for (Part& p : parts_) {
     require(p.available > m_, "convergence analysis: a part of ", p.entries,
             " entries has no error at lead ", m_);
@@ -85,39 +103,37 @@ void LiftedIteration::extend_and_filter(const double* v, double* w) const {
     // E: the entries without an error at the lead hold the last updated value.
     std::fill(wp + p.updated, wp + p.entries, v[p.v + p.updated - 1]);
     if (!p.q.is_identity()) p.q.apply(wp, p.entries, wp);
-    if (p.position && pinned_) wp[0] = wp[p.entries - 1] = 0.0;  // the pinned end nodes
+    if (p.pinned) wp[0] = wp[p.entries - 1] = 0.0;  // the pinned end nodes
   }
 }
 
 void LiftedIteration::to_time(const double* w, double* l) const {
-  for (std::size_t k = 0; k < N_; ++k) l[k] = w[entry_[k]];
+  for (std::size_t k = 0; k < N_; ++k) {
+    const double a = weight_[k];
+    l[k] = a == 0.0 ? w[entry_[k]] : (1.0 - a) * w[entry_[k]] + a * w[entry_[k] + 1];
+  }
 }
 
 void LiftedIteration::to_time_transpose(const double* l, double* w) const {
   std::fill(w, w + T_, 0.0);
-  for (std::size_t k = 0; k < N_; ++k) w[entry_[k]] += l[k];
+  for (std::size_t k = 0; k < N_; ++k) {
+    const double a = weight_[k];
+    w[entry_[k]] += (1.0 - a) * l[k];
+    if (a != 0.0) w[entry_[k] + 1] += a * l[k];
+  }
 }
 
 void LiftedIteration::to_grid(const double* e, double* eg) const {
-  for (const Part& p : parts_) {
-    if (p.position)
-      sample_at_crossings(crossings_, e, eg + p.eg);
-    else
-      std::copy(e + p.first, e + p.first + p.available, eg + p.eg);
-  }
+  for (const Part& p : parts_) sample_at_crossings(p.rows, e, eg + p.eg);
 }
 
 void LiftedIteration::to_grid_transpose(const double* eg, double* e) const {
   std::fill(e, e + N_, 0.0);
   for (const Part& p : parts_) {
-    if (p.position) {
-      for (std::size_t i = 0; i < M_; ++i) {
-        const double w = crossings_.w[i];
-        e[crossings_.k_lo[i]] += (1.0 - w) * eg[p.eg + i];
-        e[crossings_.k_hi[i]] += w * eg[p.eg + i];
-      }
-    } else {
-      for (std::size_t i = 0; i < p.available; ++i) e[p.first + i] += eg[p.eg + i];
+    for (std::size_t i = 0; i < p.available; ++i) {
+      const double w = p.rows.w[i];
+      e[p.rows.k_lo[i]] += (1.0 - w) * eg[p.eg + i];
+      if (w != 0.0) e[p.rows.k_hi[i]] += w * eg[p.eg + i];
     }
   }
 }
@@ -131,7 +147,7 @@ void LiftedIteration::closed_loop_transpose(const double* y, double* l) {
 void LiftedIteration::filter_transpose(double* w, double* v) const {
   for (const Part& p : parts_) {
     double* wp = w + p.table;
-    if (p.position && pinned_) wp[0] = wp[p.entries - 1] = 0.0;  // P0^T = P0
+    if (p.pinned) wp[0] = wp[p.entries - 1] = 0.0;  // P0^T = P0
     if (!p.q.is_identity()) p.q.apply_transpose(wp, p.entries, wp);
     std::copy(wp, wp + (p.updated - 1), v + p.v);
     double tail = 0.0;  // E^T folds the held entries into the last updated one
@@ -152,10 +168,11 @@ void LiftedIteration::apply(const double* v, double* out) {
   to_grid(y_.data(), eg_.data());  // e_g = -Psi y
   const std::size_t m = m_;
   for (const Part& p : parts_) {
-    const double a = p.coeffs.a, b = p.coeffs.b;
     const double* yg = eg_.data() + p.eg;
-    for (std::size_t i = 0; i < p.updated; ++i)
-      out[p.v + i] = w_[p.table + i] - a * yg[i + m] - b * yg[i + m - 1];
+    for (std::size_t i = 0; i < p.updated; ++i) {
+      const LearningCoefficients& c = p.coeff(i);
+      out[p.v + i] = w_[p.table + i] - c.a * yg[i + m] - c.b * yg[i + m - 1];
+    }
   }
 }
 
@@ -177,8 +194,9 @@ void LiftedIteration::apply_transpose(const double* u, double* out) {
   for (const Part& p : parts_) {
     double* g = eg_.data() + p.eg;
     for (std::size_t i = 0; i < p.updated; ++i) {
-      g[i + m] += p.coeffs.a * u[p.v + i];
-      g[i + m - 1] += p.coeffs.b * u[p.v + i];
+      const LearningCoefficients& c = p.coeff(i);
+      g[i + m] += c.a * u[p.v + i];
+      g[i + m - 1] += c.b * u[p.v + i];
     }
   }
   to_grid_transpose(eg_.data(), y_.data());
@@ -199,8 +217,10 @@ void LiftedIteration::constant_term(const double* e0, double* c) {
   to_grid(e0, eg_.data());
   for (const Part& p : parts_) {
     const double* g = eg_.data() + p.eg;
-    for (std::size_t i = 0; i < p.updated; ++i)
-      c[p.v + i] = p.coeffs.a * g[i + m_] + p.coeffs.b * g[i + m_ - 1];
+    for (std::size_t i = 0; i < p.updated; ++i) {
+      const LearningCoefficients& k = p.coeff(i);
+      c[p.v + i] = k.a * g[i + m_] + k.b * g[i + m_ - 1];
+    }
   }
 }
 
@@ -223,17 +243,19 @@ std::vector<double> LiftedIteration::subdiagonal(std::size_t shift) {
   // d(i) = sum over the samples k' of entry i of the error row applied to h(. - k'): each sample
   // belongs to one entry, so this is O(N) in total.
   std::vector<double> d(dim_, 0.0);
-  for (std::size_t kp = 0; kp < N_; ++kp) {
-    const std::size_t t = entry_[kp], vi = v_of[t];
-    if (vi == kNone) continue;
+  // Sample k' reads entry t (weight 1 - a) and, on the sample grid between nodes, t + 1
+  // (weight a).
+  const auto add = [&](std::size_t t, std::size_t kp, double weight) {
+    const std::size_t vi = v_of[t];
+    if (vi == kNone || weight == 0.0) return;
     const Part& p = *part_of[t];
     const std::size_t r = (t - p.table) + m_ - shift;  // row within the part's error grid
-    if (p.position) {
-      const double w = crossings_.w[r];
-      d[vi] += (1.0 - w) * hh(crossings_.k_lo[r], kp) + w * hh(crossings_.k_hi[r], kp);
-    } else {
-      d[vi] += hh(p.first + r, kp);
-    }
+    const double w = p.rows.w[r];
+    d[vi] += weight * ((1.0 - w) * hh(p.rows.k_lo[r], kp) + w * hh(p.rows.k_hi[r], kp));
+  };
+  for (std::size_t kp = 0; kp < N_; ++kp) {
+    add(entry_[kp], kp, 1.0 - weight_[kp]);
+    if (weight_[kp] != 0.0) add(entry_[kp] + 1, kp, weight_[kp]);
   }
   return d;
 }
@@ -245,9 +267,11 @@ std::vector<double> LiftedIteration::triangular_diagonal() {
   std::vector<double> g(dim_, 0.0);
   for (const Part& p : parts_) {
     const double q = p.q.scalar();
-    for (std::size_t i = 0; i < p.updated; ++i)
-      g[p.v + i] = q * (1.0 - p.coeffs.a * d0[p.v + i] - p.coeffs.b * d1[p.v + i]);
-    if (p.position && pinned_) g[p.v] = 0.0;  // the pinned first node: column 0 of G is zero
+    for (std::size_t i = 0; i < p.updated; ++i) {
+      const LearningCoefficients& c = p.coeff(i);
+      g[p.v + i] = q * (1.0 - c.a * d0[p.v + i] - c.b * d1[p.v + i]);
+    }
+    if (p.pinned) g[p.v] = 0.0;  // the pinned first node: column 0 of G is zero
   }
   return g;
 }

@@ -1,24 +1,24 @@
 #pragma once
 // The lifted learning iteration of one axis (eqs. (21)-(23)), applied matrix-free in O(N).
 //
-// A learned table is made of parts, each updated by eq. (20) (learning_update()) on its own
-// grid: TDILC one time-indexed part (the N samples); PDILC the position nodes (M), and with its
-// rests learned in time (PdilcEnds::time) a time-indexed part before them (the samples until
-// the master's reference moves) and one after them (since it stopped). Part p has n_p entries,
-// coefficients a_p, b_p (h = Ts in time, Δx in position), its Q filter Q_p, and errors e_p on
-// its grid, with u_p = min(n_p, available_p - m) entries that have an error e_p(i + m) (the
-// rest hold the last of them: E). The update acts on the pre-filter vector v (the u_p updated
-// entries of every part) as v_{j+1} = G v_j + c:
-//   w   = Q E v           per part; PDILC pinned: the first and last node set to zero
+// A learned table is one sequence of T entries updated by eq. (20) (table_learning_update()):
+// TDILC the N samples; PDILC the position nodes (M), and with its rests learned in time
+// (PdilcEnds::time) the samples before them (until the master's reference moves) and after
+// them (since it stopped), in index order. Entry i has coefficients a_i, b_i (h = Ts in time
+// and on the sample grid, Δx on a uniform grid), one Q filters the whole table, and its
+// errors e_g(i) are its rows of Psi: a time entry the error at its sample, a node the error
+// where x_d passes it. The u = T - m entries that have an error e_g(i + m) are updated (the
+// rest hold the last of them: E). The update acts on the pre-filter vector v (the u updated
+// entries) as v_{j+1} = G v_j + c:
+//   w   = Q E v           PDILC pinned: then the first and last node set to zero
 //   l   = Phi w           l(k) = w[entry(k)]: TDILC the identity; PDILC the entry of sample k
 //                         with the master at its reference x_d(k) (see docs/convergence.md for
-//                         the slave's linearisation)
+//                         the slave's linearisation with --index measured)
 //   e   = -P_N l          P_N: the closed loop from learned signal to output, N samples, zero
 //                         initial state (parallel: y for r = 0, u_ff = l; serial: y for r = l)
-//   e_g = Psi e           per part: time parts their samples (a rest before the move also the
-//                         m after it), the nodes e sampled where x_d passes them
-//   (G v)_p(i) = w_p(i) + a_p e_g,p(i+m) + b_p e_g,p(i+m-1),   i < u_p
-//   c_p(i)     = a_p e0_g,p(i+m) + b_p e0_g,p(i+m-1),        e0_g = Psi e0
+//   e_g = Psi e           the rows of the entries
+//   (G v)(i) = w(i) + a_i e_g(i+m) + b_i e_g(i+m-1),   i < u
+//   c(i)     = a_i e0_g(i+m) + b_i e0_g(i+m-1),        e0_g = Psi e0
 // So G = (R - A Psi P_N Phi) Q E: for TDILC with Q = I, m = 1 it is I - aP - bP' (eq. (23)), P
 // the lifted closed loop with rows y(1..N-1), columns u(0..N-2) and p1 = h(1) on its diagonal
 // (eq. (21)).
@@ -39,17 +39,24 @@ namespace pdilc {
 // scratch buffers, so use one per thread (construction is O(N)).
 class LiftedIteration {
  public:
-  // One part of the table (see above).
+  // The table as one part (see above): its entries, their rows of Psi and coefficients.
   struct Part {
-    bool position = false;      // the position nodes (else time-indexed)
+    bool position = false;      // PDILC (nodes, with or without the rests)
+    bool pinned = false;        // PDILC pinned: the first and last entry set to zero after Q
     std::size_t table = 0;      // offset of its first entry in the table
-    std::size_t entries = 0;    // n_p
-    std::size_t first = 0;      // time: the sample of its first entry
-    std::size_t available = 0;  // errors on its grid (entries, plus the lead beyond a rest)
-    std::size_t updated = 0;    // u_p
+    std::size_t entries = 0;    // T
+    std::size_t available = 0;  // rows of Psi (errors on its grid): T
+    std::size_t updated = 0;    // u
     std::size_t v = 0, eg = 0;  // offsets in v and in the error grid
-    LearningCoefficients coeffs;
+    Crossings rows;             // row r: e_g(r) = (1 - w) e(k_lo) + w e(k_hi)
+    // Entries [inner_begin, inner_end) learn with `coeffs` (the nodes, or TDILC's samples),
+    // the others (PDILC's rests) with `outer`.
+    LearningCoefficients coeffs, outer;
+    std::size_t inner_begin = 0, inner_end = 0;
     QFilter q;
+    const LearningCoefficients& coeff(std::size_t i) const {
+      return i >= inner_begin && i < inner_end ? coeffs : outer;
+    }
   };
 
   // axis: 0 = x, 1 = y. samples: N, the trial length; for PDILC it must equal the number of
@@ -89,9 +96,10 @@ class LiftedIteration {
   // The model-based law of this axis, or null for the PD-type stencil.
   const ModelLaw* model_law() const { return law_.get(); }
 
-  // The table entry each time sample reads (PDILC: at the master reference).
+  // The table entry each time sample reads (PDILC: at the master reference; on the sample grid
+  // the lower of the two nodes interpolated, with the weight sample_weights()[k] on the next).
   const std::vector<std::uint32_t>& sample_entries() const { return entry_; }
-  const std::vector<std::uint32_t>& sample_cells() const { return entry_; }  // the same
+  const std::vector<double>& sample_weights() const { return weight_; }
   // The lead subdiagonal of Psi P_N Phi per entry of v: d(i) = (Psi P_N Phi)(row of e(i + m),
   // entry i), in O(N) from one impulse response (TDILC: h(m); PDILC's nodes: the lifted
   // analogue of h(m), which varies along the trial because cells hold different numbers of
@@ -114,7 +122,7 @@ class LiftedIteration {
   bool pdilc_ = false, pinned_ = false;
   std::size_t N_ = 0, M_ = 0, T_ = 0, m_ = 1, dim_ = 0, G_ = 0;  // G_: error-grid length
   std::vector<std::uint32_t> entry_;                             // table entry of sample k
-  Crossings crossings_;                                          // PDILC: Psi of the nodes
+  std::vector<double> weight_;                                   // its interpolation weight
   // Scratch.
   std::vector<double> l_, y_, w_, eg_;
 };

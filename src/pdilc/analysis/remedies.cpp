@@ -28,10 +28,8 @@ ConvergenceRemedies find_remedies(const AxisConvergence& r, const AxisLoop& loop
   const int m = r.lead;
   const std::vector<double> h = ss.impulse_response(std::max<std::size_t>(
       std::min<std::size_t>(r.samples, 4096), static_cast<std::size_t>(m) + 2));
-  const double rsteps =
-      r.position_domain ? setup.step / (setup.nominal_speed_um_s * loop.plant.ts_s) : 1.0;
-  const double rate_hz =
-      r.position_domain ? setup.nominal_speed_um_s / setup.step : 1.0 / loop.plant.ts_s;
+  const double rate_hz = r.position_domain ? setup.grid_rate_hz() : 1.0 / loop.plant.ts_s;
+  const double rsteps = 1.0 / (rate_hz * loop.plant.ts_s);
   LtiEquivalent lti(ss, rsteps, r.feedback_pole_radius, static_cast<std::size_t>(m) + 2);
   const FrequencyData fd = frequency_grid(lti, 2048, rate_hz);
 

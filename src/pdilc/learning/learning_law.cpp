@@ -12,7 +12,7 @@ void learning_update(const double* l, const double* e, std::size_t n, int lead,
   require(lead >= 1 && static_cast<std::size_t>(lead) < n, "lead = ", lead,
           ": expected 1 <= lead < number of samples (", n, ")");
   require((e2 == nullptr) == (c2 == nullptr), "learning update: e2 and c2 go together");
-  if (!e2) return segment_learning_update(l, e, n, n, lead, c, q, out);
+  if (!e2) return table_learning_update(l, e, n, lead, c, c, 0, 0, q, out);
   const std::size_t m = static_cast<std::size_t>(lead);
   const std::size_t last = n - 1 - m;
   for (std::size_t i = 0; i <= last; ++i) out[i] = l[i] + c.a * e[i + m] + c.b * e[i + m - 1];
@@ -21,15 +21,19 @@ void learning_update(const double* l, const double* e, std::size_t n, int lead,
   if (!q.is_identity()) q.apply(out, n, out);
 }
 
-void segment_learning_update(const double* l, const double* e, std::size_t n, std::size_t available,
-                             int lead, const LearningCoefficients& c, const QFilter& q,
-                             double* out) {
-  require(lead >= 1 && available > static_cast<std::size_t>(lead), "lead = ", lead,
-          ": expected 1 <= lead < number of errors (", available, ")");
+void table_learning_update(const double* l, const double* e, std::size_t n, int lead,
+                           const LearningCoefficients& outer, const LearningCoefficients& inner,
+                           std::size_t inner_begin, std::size_t inner_end, const QFilter& q,
+                           double* out) {
+  require(lead >= 1 && static_cast<std::size_t>(lead) < n, "lead = ", lead,
+          ": expected 1 <= lead < number of entries (", n, ")");
   const std::size_t m = static_cast<std::size_t>(lead);
-  const std::size_t updated = std::min(n, available - m);  // entries with an error e(i + m)
-  for (std::size_t i = 0; i < updated; ++i) out[i] = l[i] + c.a * e[i + m] + c.b * e[i + m - 1];
-  for (std::size_t i = updated; i < n; ++i) out[i] = out[updated - 1];
+  const std::size_t last = n - 1 - m;
+  for (std::size_t i = 0; i <= last; ++i) {
+    const LearningCoefficients& c = i >= inner_begin && i < inner_end ? inner : outer;
+    out[i] = l[i] + c.a * e[i + m] + c.b * e[i + m - 1];
+  }
+  for (std::size_t i = last + 1; i < n; ++i) out[i] = out[last];
   if (!q.is_identity()) q.apply(out, n, out);
 }
 

@@ -29,14 +29,16 @@ void learning_update(const double* l, const double* e, std::size_t n, int lead,
                      const LearningCoefficients& c, const QFilter& q, double* out,
                      const double* e2 = nullptr, const LearningCoefficients* c2 = nullptr);
 
-// The same on a segment of n entries whose errors run on beyond it: e holds `available`
-// entries (>= n: those after the segment belong to what follows it), so entry i learns from
-// e(i + m) wherever i + m < available, and the entries beyond hold the last one updated.
-// learning_update() is the case available = n. PDILC's time-indexed rest before the move learns
-// this way from the errors at the start of the move. Throws unless 1 <= lead < available.
-void segment_learning_update(const double* l, const double* e, std::size_t n, std::size_t available,
-                             int lead, const LearningCoefficients& c, const QFilter& q,
-                             double* out);
+// The same update on a table whose entries [inner_begin, inner_end) learn with the
+// coefficients `inner` and the others with `outer`, as one sequence in index order: PDILC's
+// hybrid table (its rests learned in time with h = Ts, its nodes with h = Δx), whose stencil
+// reaches across the joins and which one Q filters whole, so that the table is smooth where
+// the rests meet the move. e holds the errors of the n entries in the same order.
+// learning_update() is the case inner = outer. Throws unless 1 <= lead < n.
+void table_learning_update(const double* l, const double* e, std::size_t n, int lead,
+                           const LearningCoefficients& outer, const LearningCoefficients& inner,
+                           std::size_t inner_begin, std::size_t inner_end, const QFilter& q,
+                           double* out);
 
 // PDILC's update of a position-indexed table: learning_update, then the first and the last
 // node pinned to zero. Under the zero-order-hold lookup their cells hold the rests at both ends

@@ -30,11 +30,25 @@ inline bool time_indexed(ControllerKind c) {
 
 // What PDILC learns while the master's reference rests at the ends of the trial
 // (docs/learning.md): `time`: a time-indexed table for the rest before the master's reference
-// moves and for the rest after it has stopped, the position table in between (a hybrid table);
-// `pinned`: the position table alone, its first and last node pinned to zero.
+// moves and for the rest after it has stopped, the position table in between (a hybrid table,
+// learned and filtered by Q as one sequence in index order); `pinned`: the position table
+// alone, its first and last node pinned to zero (the paper-literal table).
 enum class PdilcEnds { time, pinned };
 PdilcEnds parse_pdilc_ends(const std::string& name);  // "time" | "pinned"
 const char* to_string(PdilcEnds e);
+
+// Where PDILC's slave looks its table up (docs/learning.md). The master always looks its table
+// up at its commanded position x_d(k).
+//  - commanded: at the master's commanded position x_d(k), on the sample grid (one node per
+//    reference sample while the master moves; linear interpolation between nodes under a feed
+//    override). At nominal speed the table acts sample by sample: PDILC equals TDILC; under an
+//    override it follows the path without knowing the override.
+//  - measured: at the master's measured position (the paper's reading, section II.B: the slave
+//    as a function of the master's actual position), on the uniform Δx grid with a zero-order
+//    hold in position (the paper's eqs. (19)-(20)).
+enum class PdilcIndex { commanded, measured };
+PdilcIndex parse_pdilc_index(const std::string& name);  // "commanded" | "measured"
+const char* to_string(PdilcIndex i);
 
 struct LearningSettings {
   ControllerKind controller = ControllerKind::fb;
@@ -45,10 +59,13 @@ struct LearningSettings {
   // Upper bound of `iterations` (a run of the paper's triangle takes ~0.25 ms an iteration:
   // ~25 s at the bound; longer trajectories take proportionally longer).
   static constexpr int kMaxIterations = 100000;
-  std::optional<double> dx_um;         // PDILC Δx [µm]; default: the master's largest travel per
-                                       // sample on the reference (every cell gets >= 1 sample)
-  int master = 0;                      // PDILC master axis: 0 = x (the paper), 1 = y
-  PdilcEnds ends = PdilcEnds::pinned;  // PDILC: the rests at the ends (docs/learning.md)
+  // PDILC Δx [µm]: a uniform grid. Default: the sample grid with --index commanded; the
+  // master's largest travel per sample on the reference with --index measured (every cell
+  // gets >= 1 sample).
+  std::optional<double> dx_um;
+  int master = 0;                            // PDILC master axis: 0 = x (the paper), 1 = y
+  PdilcEnds ends = PdilcEnds::time;          // PDILC: the rests at the ends (docs/learning.md)
+  PdilcIndex index = PdilcIndex::commanded;  // PDILC: the slave's lookup (docs/learning.md)
   std::optional<PidGains> gains_x, gains_y;  // learning gains; default: the stage's [axis.learning]
   // TDILC's learning law: pd (eq. (20)) or a model-based reference law (norm-optimal, adjoint),
   // which uses the stage's linear loop as its model and needs lead 1.
@@ -72,7 +89,8 @@ struct LearningSetup {
   PidGains gains[2];               // learning gains per axis (0 = x, 1 = y)
   LearningCoefficients coeffs[2];  // a, b of eq. (20) per axis
   QFilter q;                       // designed for the learning grid's sampling rate
-  double step = 0.0;               // Ts [s] (TDILC, CCILC) or Δx [µm] (PDILC)
+  double ts_s = 0.0;  // the stage's sample time Ts [s]
+  double step = 0.0;  // Ts [s] (TDILC, CCILC, PDILC on the sample grid) or Δx [µm] (uniform grid)
   std::size_t grid_points = 0;     // N samples (TDILC, CCILC) or M nodes (PDILC)
 
   // TDILC with a model-based law: the law of each axis on its loop model (the stage's linear
@@ -87,23 +105,32 @@ struct LearningSetup {
 
   // PDILC only.
   int master = 0;
-  PdilcEnds ends = PdilcEnds::pinned;
+  PdilcEnds ends = PdilcEnds::time;
+  PdilcIndex index = PdilcIndex::commanded;
   // The hybrid table (ends = time): `rest_before` time-indexed entries for samples
   // 0 .. rest_before - 1 (until the master's reference moves), the M position nodes, then
-  // `rest_after` entries for the last samples (since it stopped). Both 0 when pinned.
+  // `rest_after` entries for the last samples (since it stopped). Both 0 when pinned. The
+  // whole table is one sequence in index order: the learning stencil reaches across the joins
+  // and one Q (`q`, at the grid's rate, of table_size() entries) filters it whole.
   std::size_t rest_before = 0, rest_after = 0;
+  // On this trajectory: the sample where the master's reference leaves its start and the first
+  // sample at its end for good. The rests' entries act by the sample count since the trial
+  // started and since k_arrive; on the trajectory the table was learned on k_move =
+  // rest_before and k_arrive = N - rest_after (carry_over() moves them for another one).
+  std::size_t k_move = 0, k_arrive = 0;
   LearningCoefficients time_coeffs[2];  // eq. (20) with h = Ts, for the time-indexed entries
-  QFilter q_before, q_after;            // Q on them, at the sample rate 1/Ts
   PositionGrid grid;
   double nominal_speed_um_s = 0.0;           // cruise (largest) master reference speed
   std::vector<double> slave_ref_nodes;       // slave's contour y_d(x_i) at the nodes [µm]
   Crossings master_ref_crossings;            // Ψ of the master reference (fixed)
   std::vector<double> master_ref_positions;  // the master reference x_d(k) (for Φ)
+  // The grid's rate at the nominal master speed [nodes/s]: what Q's cutoff refers to.
+  double grid_rate_hz() const;
 
   // Entries of each axis' learned table: N (TDILC), rest_before + M + rest_after (PDILC).
   std::size_t table_size() const { return rest_before + grid_points + rest_after; }
-  // The first sample of the final rest (PDILC: N - rest_after).
-  std::size_t rest_after_start() const { return master_ref_positions.size() - rest_after; }
+  // The first sample of the final rest (PDILC: k_arrive).
+  std::size_t rest_after_start() const { return k_arrive; }
   // A PDILC table as the trial looks it up.
   PositionTable table_view(const double* table) const;
   std::string describe() const;  // one line for reports
@@ -114,6 +141,14 @@ struct LearningSetup {
 // PDILC a master that reverses, or crawls while the slave still moves (naming the time span).
 LearningSetup resolve_learning(const Stage& stage, const Trajectory& trajectory,
                                const LearningSettings& settings);
+
+// A PDILC setup carried over to another trajectory of the same contour (the same path at
+// another speed: a feed override): the same table layout, grid, Q and coefficients, so that a
+// table learned with `learned` is applied as it is, looked up on the new reference (its rests
+// by the sample count since the trial started and since the master arrived at its end, its
+// nodes at the master's position) and learned from the new trial's errors. Throws unless the
+// trajectory's master covers the same travel (naming both).
+LearningSetup carry_over(const LearningSetup& learned, const Trajectory& trajectory);
 
 // (Re)builds setup.model_law for `samples` samples on the linear part of the stage's axes (its
 // saturation and friction dropped: the model of a model-based law is linear). Nothing for the

@@ -5,10 +5,13 @@
 // run_learning() repeats it; converged_limit() finds its fixed point. A learning law other than
 // eq. (20)'s plugs in through LearningLaw.
 //  - TDILC: a table is the time signal (N samples), its errors the time errors.
-//  - PDILC (eqs. (16)-(20)): a table over the master-position grid. The master's table is looked
-//    up at its reference x_d(k) and learns from its error where the reference passes the nodes;
-//    the slave's is looked up at the master position measured at sample k (causal) and learns
-//    from e_s(x_i) = s_d(x_i) - s where the measured master passes x_i (docs/learning.md).
+//  - PDILC (eqs. (16)-(20)): a table over the master-position grid (with its rests learned in
+//    time: rest, nodes, rest, one sequence). The master's table is looked up at its reference
+//    x_d(k) and learns from its error where the reference passes the nodes; the slave's is
+//    looked up at the commanded master position too (--index commanded) and learns the same
+//    way, or (--index measured) at the master position measured at sample k (causal) and
+//    learns from e_s(x_i) = s_d(x_i) - s where the measured master passes x_i
+//    (docs/learning.md).
 #include <array>
 #include <memory>
 #include <string>
@@ -86,13 +89,16 @@ class LearningStep {
   LearningSetup setup_;
   std::shared_ptr<const LearningLaw> law_;
   bool pdilc_ = false;
-  // PDILC scratch: the master's table looked up at its reference, the table entry the master
-  // reference reads at each sample (the same in every trial), the slave's crossings of this
-  // trial.
-  std::vector<double> master_applied_;
-  std::vector<std::size_t> master_entries_;
+  // table looked up at the commanded master position (ref_entry_, ref_weight_) into out.
+  void lookup_at_reference(const double* table, double* out) const;
+  // PDILC scratch: the tables looked up at the commanded master position, the table entry and
+  // interpolation weight the master reference reads at each sample (the same in every trial),
+  // the slave's crossings of this trial, the errors on the nodes and in table order.
+  std::vector<double> applied_[2];
+  std::vector<std::size_t> ref_entry_;
+  std::vector<double> ref_weight_;
   Crossings slave_crossings_;
-  std::vector<double> err_grid_[2];
+  std::vector<double> err_grid_[2], err_seq_[2];
 };
 
 }  // namespace pdilc

@@ -55,6 +55,7 @@ ReproduceResult run_reproduce(const Stage& stage, const ReproduceSettings& rs) {
     ControllerOutcome* out;
     ControllerKind kind;
     QFilterSpec q;
+    bool paper_pdilc = true;  // PDILC: the paper-literal table (pinned ends, measured index)
   };
   const QFilterSpec variant =
       rs.variant_q == "none" ? QFilterSpec{} : QFilterSpec::parse(rs.variant_q);
@@ -68,6 +69,8 @@ ReproduceResult run_reproduce(const Stage& stage, const ReproduceSettings& rs) {
       jobs.push_back({&s.trajectory, &s.variant_tdilc, ControllerKind::tdilc, variant});
       jobs.push_back({&s.trajectory, &s.variant_pdilc, ControllerKind::pdilc, variant});
     }
+    jobs.push_back({&s.trajectory, &s.default_pdilc, ControllerKind::pdilc,
+                    s.has_variant ? variant : rs.q, false});
   }
   std::vector<std::string> errors(jobs.size());
   const auto work = [&](std::size_t i) {
@@ -79,6 +82,10 @@ ReproduceResult run_reproduce(const Stage& stage, const ReproduceSettings& rs) {
       ls.q = job.q;
       ls.lead = rs.lead;
       ls.architecture = rs.architecture;
+      if (job.paper_pdilc) {
+        ls.ends = PdilcEnds::pinned;
+        ls.index = PdilcIndex::measured;
+      }
       job.out->controller = to_string(job.kind);
       job.out->setup = resolve_learning(stage, *job.tr, ls);
       const TrialRunner runner(stage, *job.tr, Integrator::exact);
@@ -132,6 +139,10 @@ std::string format_reproduce_table(const ScenarioOutcome& s, bool variant) {
   line("FB", s.fb, s.paper_fb, true);
   line("FB + TDILC", variant ? s.variant_tdilc : s.tdilc, s.paper_tdilc, false);
   line("FB + PDILC", variant ? s.variant_pdilc : s.pdilc, s.paper_pdilc, false);
+  // pdilc's default beside the paper's reading, in the table whose Q it shares.
+  if (variant == s.has_variant)
+    line("FB + PDILC, pdilc's default (rests in time, commanded index)", s.default_pdilc,
+         s.paper_pdilc, false);
   return os.str();
 }
 
@@ -200,6 +211,7 @@ nlohmann::json reproduce_to_json(const ReproduceResult& r) {
   for (const auto& s : r.scenarios) {
     nlohmann::json sj;
     for (const char* c : {"fb", "tdilc", "pdilc"}) sj[c] = outcome_json(s.by_name(c));
+    sj["pdilc_default"] = outcome_json(s.default_pdilc);
     if (s.has_variant)
       sj["variant"] = {{"q", r.settings.variant_q},
                        {"tdilc", outcome_json(s.variant_tdilc)},

@@ -44,6 +44,10 @@ struct ScenarioOutcome {
   ControllerOutcome fb, tdilc, pdilc;
   ControllerOutcome variant_tdilc, variant_pdilc;  // with ReproduceSettings::variant_q
   bool has_variant = false;
+  // The PDILC runs above are the paper's reading (the pinned position table looked up at the
+  // measured master, eqs. (16)-(20)); this one is pdilc's default (the rests learned in time,
+  // the slave looked up at the commanded master), with the variant's Q where there is one.
+  ControllerOutcome default_pdilc;
   const ControllerOutcome& by_name(const std::string& c) const;
 };
 

@@ -27,6 +27,25 @@ PositionGrid PositionGrid::covering(double x_begin, double x_end, double dx) {
   return g;
 }
 
+PositionGrid PositionGrid::from_nodes(std::vector<double> nodes_um) {
+  require(nodes_um.size() >= 2, "sample grid: ", nodes_um.size(), " nodes: expected at least 2");
+  require_size(static_cast<double>(nodes_um.size()), kMaxGridNodes, kBytesPerGridNode,
+               "sample grid", "nodes");
+  for (std::size_t i = 0; i < nodes_um.size(); ++i) {
+    require(std::isfinite(nodes_um[i]), "sample grid: node ", i, " = ", nodes_um[i],
+            " µm: expected a finite position");
+    require(i == 0 || nodes_um[i] > nodes_um[i - 1], "sample grid: node ", i, " = ", nodes_um[i],
+            " µm is not beyond node ", i - 1, " = ", nodes_um[i - 1],
+            " µm: expected strictly increasing positions");
+  }
+  PositionGrid g;
+  g.x0 = nodes_um.front();
+  g.dx = (nodes_um.back() - nodes_um.front()) / static_cast<double>(nodes_um.size() - 1);
+  g.nodes = nodes_um.size();
+  g.positions = std::move(nodes_um);
+  return g;
+}
+
 void lookup_position_table(const PositionTable& table, const double* master, std::size_t n,
                            double* out) {
   for (std::size_t k = 0; k < n; ++k) out[k] = table.at(k, master[k]);
@@ -50,7 +69,9 @@ void find_crossings(const PositionGrid& grid, const double* master, std::size_t 
           " (got ", n, ")");
   c.k_lo.resize(grid.nodes), c.k_hi.resize(grid.nodes), c.w.resize(grid.nodes);
   std::size_t i = 0;
-  const double tol = 1e-9 * grid.dx;
+  // The uniform grid's nodes are computed (x0 + i dx): a tolerance keeps a master that sits on
+  // a node to rounding on it. The sample grid's nodes are the reference's own samples: exact.
+  const double tol = grid.sample_grid() ? 0.0 : 1e-9 * grid.dx;
   const auto k0 = static_cast<std::uint32_t>(first);
   // Nodes already passed at the first sample.
   while (i < grid.nodes && grid.node(i) <= master[first] + tol) {

@@ -125,6 +125,8 @@ LearningSettings Evaluator::learning_settings(const TuneCandidate& c) const {
   ls.q = c.q_spec();
   ls.iterations = settings_.iterations;
   ls.dx_um = c.dx_um;
+  ls.ends = settings_.ends;
+  ls.index = settings_.index;
   ls.gains_x = c.learning[0];
   ls.gains_y = c.learning[1];
   if (ls.controller == ControllerKind::ccilc) ls.gains_contour = c.contour;

@@ -60,6 +60,8 @@ TuneSettings TuneScenario::resolved_settings() const {
   if (s.objective.kind != ObjectiveKind::converged) s.iterations = s.objective.iterations;
   s.architectures = parse_architectures(architectures);
   s.leads = parse_leads(leads, "--leads");
+  s.ends = parse_pdilc_ends(ends);
+  s.index = parse_pdilc_index(index);
   s.validate();
   return s;
 }
@@ -75,7 +77,8 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
                 "architectures", "leads",      "q_order",          "weight_axes",   "weight_speed",
                 "ms_max",        "rho_margin", "monotonic_margin", "u_max",         "u_auto_factor",
                 "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
-                "max_time_s",    "threads",    "robust",           "robust_plants", "out"});
+                "max_time_s",    "threads",    "robust",           "robust_plants", "out",
+                "ends",          "index"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -131,6 +134,16 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
       probe.validate();
     });
     if (take("controller")) sc.controller = c;
+  }
+  if (t.has("ends")) {
+    const std::string v = t.string_or("ends", "");
+    at_key("ends", [&] { (void)parse_pdilc_ends(v); });
+    if (take("ends")) sc.ends = v;
+  }
+  if (t.has("index")) {
+    const std::string v = t.string_or("index", "");
+    at_key("index", [&] { (void)parse_pdilc_index(v); });
+    if (take("index")) sc.index = v;
   }
   if (t.has("objective")) {
     const std::string v = t.string_or("objective", "");

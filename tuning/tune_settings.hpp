@@ -48,6 +48,9 @@ struct TuneSettings {
   // The leads m: a non-minimum-phase loop can learn better from an error several samples ahead.
   std::vector<int> leads{1, 2, 3, 5, 8, 12, 20, 30, 50};
   int q_order = 2;  // Butterworth order when a low-pass cutoff is set
+  // PDILC's table: its rests and its slave's lookup (learning_setup.hpp).
+  PdilcEnds ends = PdilcEnds::time;
+  PdilcIndex index = PdilcIndex::commanded;
   // Search.
   unsigned seed = 1;         // fixes the low-distribution shift: same seed, same result
   int global_points = 384;   // low-discrepancy points per architecture (the lead is a coordinate)

@@ -58,6 +58,14 @@ void add_tune_command(CLI::App& app) {
   sub->add_option("--leads", sc.leads, "enumerated leads m, e.g. 1,2")->capture_default_str();
   sub->add_option("--q-order", s.q_order, "Butterworth order of a low-pass Q")
       ->capture_default_str();
+  sub->add_option("--ends", sc.ends,
+                  "PDILC's rests: time (learned in time, a hybrid table) | pinned (the paper's "
+                  "position table, end nodes pinned to zero)")
+      ->capture_default_str();
+  sub->add_option("--index", sc.index,
+                  "PDILC's slave lookup: commanded (the commanded master position) | measured "
+                  "(the measured master position: the paper's reading)")
+      ->capture_default_str();
   sub->add_option("--weight-axes", s.weight_axes, "objective weight of RMS x + RMS y")
       ->capture_default_str();
   sub->add_option("--weight-speed", s.weight_speed,

@@ -125,7 +125,8 @@ TEST_CASE("overflowing gains are refused, naming the input", "[cli][bad-input]")
   stage.replace(stage.find("kd = 0.0", y), 8, "kd = 1e308");
   test::write_text(dir + "/kd.toml", stage);
   // Used to exit 0 with a = inf, b = -inf in the JSON.
-  bad("simulate --stage " + dir + "/kd.toml --controller pdilc --iterations 2 --json",
+  bad("simulate --stage " + dir + "/kd.toml --controller pdilc --index measured --iterations 2 "
+      "--json",
       "[y.learning] kp = 0.2, ki = 0.05, kd = 1e+308 with the learning step h = 0.03016 µm (dx) "
       "gives a = inf, b = -inf (eq. (20)): expected finite learning coefficients");
   bad("simulate --controller tdilc --learn-x 0,0,1e306 --iterations 2",
@@ -151,7 +152,8 @@ TEST_CASE("the small numbers: evaluations, divergence digits, a diverged run's c
   }
   // PDILC with the paper's gains diverges (h(1) < 0): the excess over 1 is printed, not
   // "= 1 > 1", and a diverged run has no iterations to converge.
-  const auto d = test::run_cli("simulate --controller pdilc --iterations 3000 --json");
+  const auto d = test::run_cli(
+      "simulate --controller pdilc --ends pinned --index measured --iterations 3000 --json");
   REQUIRE(d.status == 4);
   const auto j = nlohmann::json::parse(d.out);
   CHECK(j["status"] == "diverged");

@@ -97,6 +97,31 @@ TEST_CASE("simulate refuses bad input with one line naming file, line and field"
   bad("simulate --integrator rk4", "--integrator rk4: expected exact or cvode");
 }
 
+TEST_CASE("PDILC's --index and --ends: bad values and a master that rests mid-path",
+          "[cli][simulate][bad-input][pdilc]") {
+  const std::string dir = test::scratch_dir("simulate_pdilc_bad");
+  bad("simulate --controller pdilc --index sideways", "--index");
+  bad("simulate --controller pdilc --index sideways", "commanded");
+  bad("simulate --controller pdilc --ends middle", "--ends");
+  bad("simulate --controller pdilc --ends middle", "time");
+  // A straight line whose master stops for 50 ms half-way (the slave stops with it).
+  std::string csv = "t,x,y\n";
+  double x = 0.0;
+  for (int k = 0; k <= 1200; ++k) {
+    if (k >= 100 && k < 1100 && !(k >= 600 && k < 650)) x += 0.05;
+    csv += std::to_string(k * 0.001) + "," + std::to_string(x) + "," + std::to_string(0.5 * x) +
+           "\n";
+  }
+  test::write_text(dir + "/pause.csv", csv);
+  bad("simulate --controller pdilc --index measured --trajectory " + dir + "/pause.csv",
+      "--index measured: the master x rests mid-path");
+  // The commanded index learns it (the resting samples look up one node).
+  const auto ok = test::run_cli("simulate --controller pdilc --iterations 2 --json --trajectory " +
+                                dir + "/pause.csv");
+  INFO(ok.err);
+  CHECK(ok.status == 0);
+}
+
 TEST_CASE("reproduce writes its tables, figures and report; JSON as the issue gives it",
           "[cli][reproduce]") {
   const std::string dir = test::scratch_dir("reproduce");

@@ -42,8 +42,8 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   const CompareOutcome o = run_compare(req);
   // tdilc, pdilc, its end-treatment variant, ccilc.
   REQUIRE(o.learners.size() == 4);
-  REQUIRE(o.learners[2].ends_variant == PdilcEnds::time);
-  CHECK(o.learners[2].name() == "pdilc-ends-time");
+  REQUIRE(o.learners[2].ends_variant == PdilcEnds::pinned);
+  CHECK(o.learners[2].name() == "pdilc-ends-pinned");
   CHECK(o.variant(ControllerKind::pdilc) == &o.learners[2]);
   CHECK(o.find(ControllerKind::pdilc) == &o.learners[1]);
   // The default friction: 5 % of the master's feedback-only peak |u|, to three digits.
@@ -54,14 +54,14 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   CHECK(f == Approx(0.05 * o.master_peak_u).epsilon(5e-3));
   const nlohmann::json j = compare_to_json(o);
   CHECK(j["scenario"] == "triangle");
-  CHECK(j["learners"]["pdilc-ends-time"]["variant_of"] == "pdilc");
-  CHECK(j["learners"]["pdilc-ends-time"]["ends"] == "time");
+  CHECK(j["learners"]["pdilc-ends-pinned"]["variant_of"] == "pdilc");
+  CHECK(j["learners"]["pdilc-ends-pinned"]["ends"] == "pinned");
   // The variant has the tuned PDILC's gains, and its own limit.
-  CHECK(j["learners"]["pdilc-ends-time"]["gains"] == j["learners"]["pdilc"]["gains"]);
-  CHECK(j["learners"]["pdilc-ends-time"]["converged_rms_contour"] !=
+  CHECK(j["learners"]["pdilc-ends-pinned"]["gains"] == j["learners"]["pdilc"]["gains"]);
+  CHECK(j["learners"]["pdilc-ends-pinned"]["converged_rms_contour"] !=
         j["learners"]["pdilc"]["converged_rms_contour"]);
-  CHECK_THAT(o.verdict, Catch::Contains("With the same gains and the rests learned in time"));
-  for (const char* name : {"tdilc", "pdilc", "pdilc-ends-time", "ccilc"}) {
+  CHECK_THAT(o.verdict, Catch::Contains("With the same gains and the rests in pinned end cells"));
+  for (const char* name : {"tdilc", "pdilc", "pdilc-ends-pinned", "ccilc"}) {
     INFO(name);
     const auto& l = j["learners"][name];
     REQUIRE(l["tuned"] == true);

@@ -128,43 +128,41 @@ TEST_CASE("at another speed PDILC's position table is the same table and TDILC's
         CHECK(worst < 1e-9);
       }
     }
-    // PDILC: the same grid, the same numbers, entry by entry.
-    FrozenController pd = frozen(ControllerKind::pdilc, tr);
-    LearningSettings ls = pd.settings;
-    ls.dx_um = pd.setup.grid.dx;
-    const LearningSetup to = resolve_learning(pd.stage, fast, ls);
-    REQUIRE(to.grid.nodes == pd.setup.grid.nodes);
-    const Tables t = transfer_tables(pd.setup, to, pd.limit, f);
-    for (int a = 0; a < 2; ++a) {
-      REQUIRE(t[a] == pd.limit[a]);
-      CHECK(*std::max_element(t[a].begin(), t[a].end()) > 0.0);
-    }
-    // The hybrid table: its position cells the same, its time-indexed rests resampled.
-    const FrozenController hy = frozen(ControllerKind::pdilc, tr, PdilcEnds::time);
-    LearningSettings hs = hy.settings;
-    hs.dx_um = hy.setup.grid.dx;
-    const LearningSetup hto = resolve_learning(hy.stage, fast, hs);
-    const Tables h = transfer_tables(hy.setup, hto, hy.limit, f);
-    REQUIRE(hy.setup.rest_before > 0);
-    for (int a = 0; a < 2; ++a) {
-      REQUIRE(h[a].size() == hto.table_size());
-      for (std::size_t i = 0; i < hy.setup.grid_points; ++i)
-        REQUIRE(h[a][hto.rest_before + i] == hy.limit[a][hy.setup.rest_before + i]);
-      const std::vector<double> before(hy.limit[a].begin(),
-                                       hy.limit[a].begin() + hy.setup.rest_before);
-      std::vector<double> t_before(before.size());
-      for (std::size_t k = 0; k < before.size(); ++k) t_before[k] = tr.t[k];
-      for (std::size_t k = 0; k < hto.rest_before; ++k)
-        CHECK(h[a][k] == Approx(interpolate_in_time(t_before, before, fast.t[k] * f)).margin(1e-9));
+    // PDILC (the default hybrid table, and the pinned table): carried over to the faster trajectory, the same table, entry by entry.
+    for (PdilcEnds ends : {PdilcEnds::time, PdilcEnds::pinned}) {
+      INFO(to_string(ends));
+      const FrozenController pd = frozen(ControllerKind::pdilc, tr, ends);
+      const LearningSetup to = carry_over(pd.setup, fast);
+      REQUIRE(to.grid.nodes == pd.setup.grid.nodes);
+      REQUIRE(to.table_size() == pd.setup.table_size());
+      const Tables t = transfer_tables(pd.setup, to, pd.limit, f);
+      for (int a = 0; a < 2; ++a) {
+        REQUIRE(t[a] == pd.limit[a]);
+        CHECK(*std::max_element(t[a].begin(), t[a].end()) > 0.0);
+      }
+      // The rests act by the sample count on the new trajectory: they start at its own
+      // samples (the master leaves its start and arrives at its end at other samples).
+      if (ends == PdilcEnds::time) {
+        std::size_t first_move = 1;
+        while (fast.x[first_move] == fast.x[0]) ++first_move;
+        CHECK(to.k_move == first_move);
+        CHECK(to.k_move != pd.setup.k_move);  // the rest is 1/F as long
+        CHECK(to.k_arrive != pd.setup.k_arrive);
+      }
     }
   }
   // Different grids are refused.
   const FrozenController pd = frozen(ControllerKind::pdilc, tr);
   LearningSettings other = pd.settings;
-  other.dx_um = 2.0 * pd.setup.grid.dx;
+  other.dx_um = 0.05;
   const LearningSetup coarse = resolve_learning(pd.stage, tr, other);
   CHECK_THROWS_WITH(transfer_tables(pd.setup, coarse, pd.limit, 1.0),
                     Catch::Contains("the position grid differs"));
+  // A trajectory of another path cannot carry the table.
+  Trajectory longer = tr;
+  for (double& x : longer.x) x *= 1.1;
+  CHECK_THROWS_WITH(carry_over(pd.setup, longer),
+                    Catch::Contains("carry_over") && Catch::Contains("expected the same path"));
 }
 
 TEST_CASE("master friction and encoder noise change the frozen controller's result", "[compare]") {

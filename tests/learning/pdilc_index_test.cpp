@@ -62,8 +62,10 @@ TEST_CASE("PDILC looked up at the commanded position equals TDILC at nominal spe
     CHECK(rel(p.history[j].rms_y, t.history[j].rms_y) <= 1e-9);
     CHECK(rel(p.history[j].rms_contour, t.history[j].rms_contour) <= 1e-9);
   }
-  // The learning did something: the comparison is not of two feedback-only runs.
-  CHECK(t.final_record().rms_contour < 0.5 * t.history.front().rms_contour);
+  // The learning did something: the comparison is not of two feedback-only runs (after 25
+  // trials the error is still in its transient; the limit below is far below it).
+  CHECK(std::abs(t.final_record().rms_contour - t.history.front().rms_contour) >
+        0.05 * t.history.front().rms_contour);
   for (int a = 0; a < 2; ++a) {
     REQUIRE(p.learned[a].size() == t.learned[a].size());
     double worst = 0.0, scale = 0.0;
@@ -81,6 +83,7 @@ TEST_CASE("PDILC looked up at the commanded position equals TDILC at nominal spe
   CHECK(rel(pl.rms_contour, tl.rms_contour) <= 1e-9);
   CHECK(rel(pl.rms_x, tl.rms_x) <= 1e-9);
   CHECK(rel(pl.rms_y, tl.rms_y) <= 1e-9);
+  CHECK(tl.rms_contour < 0.5 * t.history.front().rms_contour);
 }
 
 TEST_CASE("every PDILC variant's limit is what 20 000 learning trials reach",
@@ -108,8 +111,11 @@ TEST_CASE("every PDILC variant's limit is what 20 000 learning trials reach",
   CHECK(rel(lim.rms_contour, run.final_record().rms_contour) <= 0.005);
   CHECK(rel(lim.rms_x, run.final_record().rms_x) <= 0.005);
   CHECK(rel(lim.rms_y, run.final_record().rms_y) <= 0.005);
-  // Learning halved the contour error at least: the limit compared is not the start.
-  CHECK(lim.rms_contour < 0.5 * run.history.front().rms_contour);
+  // The limit compared is not the start: learning moved the error (on this short triangle
+  // the pinned table ends above the feedback-only error, the others far below it).
+  CHECK(std::abs(lim.rms_contour - run.history.front().rms_contour) >
+        0.2 * run.history.front().rms_contour);
+  if (ends == PdilcEnds::time) CHECK(lim.rms_contour < 0.5 * run.history.front().rms_contour);
 }
 
 TEST_CASE("the rests learned in time beat the pinned ends on the tuned point",

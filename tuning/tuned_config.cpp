@@ -148,9 +148,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   c.trajectory_description = sc.string_or("description", "");
   c.integrator = sc.string_or("integrator", "exact");
   const TomlTable l = root.table("learning");
-  l.allow_only(
-      {"controller", "architecture", "q", "lead", "iterations", "master", "ends", "index",
-       "dx_um"});
+  l.allow_only({"controller", "architecture", "q", "lead", "iterations", "master", "ends", "index",
+                "dx_um"});
   try {
     c.learning.controller = parse_controller(l.string_or("controller", ""));
     c.learning.architecture = parse_architecture(l.string_or("architecture", "parallel"));
@@ -255,8 +254,8 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
 }
 
 PositionTable TunedConfig::table_view(int axis, std::size_t samples) const {
-  PositionTable v{&grid,      feedforward[axis].data(), rest_before, PositionTable::kNever,
-                  rest_before, rest_after};
+  PositionTable v{
+      &grid, feedforward[axis].data(), rest_before, PositionTable::kNever, rest_before, rest_after};
   if (rest_after > 0) v.k_end = samples - rest_after;
   return v;
 }

@@ -36,8 +36,8 @@ struct LearningOptions {
   std::string architecture = "parallel";
   std::optional<double> dx_um;
   std::string master = "x";
-  std::string ends = "time";         // PDILC: time | pinned
-  std::string index = "commanded";   // PDILC: commanded | measured
+  std::string ends = "time";          // PDILC: time | pinned
+  std::string index = "commanded";    // PDILC: commanded | measured
   std::string learn_x, learn_y;       // "KP,KI,KD" overrides of the stage's learning gains
   std::string law = "pd";             // TDILC: pd | norm-optimal:W[,WY] | adjoint:GAMMA[,GY]
   std::string learn_contour;          // CCILC: "KP,KI,KD" contour learning gains

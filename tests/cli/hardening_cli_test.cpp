@@ -125,8 +125,9 @@ TEST_CASE("overflowing gains are refused, naming the input", "[cli][bad-input]")
   stage.replace(stage.find("kd = 0.0", y), 8, "kd = 1e308");
   test::write_text(dir + "/kd.toml", stage);
   // Used to exit 0 with a = inf, b = -inf in the JSON.
-  bad("simulate --stage " + dir + "/kd.toml --controller pdilc --index measured --iterations 2 "
-      "--json",
+  bad("simulate --stage " + dir +
+          "/kd.toml --controller pdilc --index measured --iterations 2 "
+          "--json",
       "[y.learning] kp = 0.2, ki = 0.05, kd = 1e+308 with the learning step h = 0.03016 µm (dx) "
       "gives a = inf, b = -inf (eq. (20)): expected finite learning coefficients");
   bad("simulate --controller tdilc --learn-x 0,0,1e306 --iterations 2",

@@ -109,8 +109,8 @@ TEST_CASE("PDILC's --index and --ends: bad values and a master that rests mid-pa
   double x = 0.0;
   for (int k = 0; k <= 1200; ++k) {
     if (k >= 100 && k < 1100 && !(k >= 600 && k < 650)) x += 0.05;
-    csv += std::to_string(k * 0.001) + "," + std::to_string(x) + "," + std::to_string(0.5 * x) +
-           "\n";
+    csv +=
+        std::to_string(k * 0.001) + "," + std::to_string(x) + "," + std::to_string(0.5 * x) + "\n";
   }
   test::write_text(dir + "/pause.csv", csv);
   bad("simulate --controller pdilc --index measured --trajectory " + dir + "/pause.csv",

@@ -128,7 +128,8 @@ TEST_CASE("at another speed PDILC's position table is the same table and TDILC's
         CHECK(worst < 1e-9);
       }
     }
-    // PDILC (the default hybrid table, and the pinned table): carried over to the faster trajectory, the same table, entry by entry.
+    // PDILC (the default hybrid table, and the pinned table): carried over to the faster
+    // trajectory, the same table, entry by entry.
     for (PdilcEnds ends : {PdilcEnds::time, PdilcEnds::pinned}) {
       INFO(to_string(ends));
       const FrozenController pd = frozen(ControllerKind::pdilc, tr, ends);

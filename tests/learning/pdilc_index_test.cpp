@@ -138,8 +138,8 @@ TEST_CASE("the rests learned in time beat the pinned ends on the tuned point",
       limit_of(settings(ControllerKind::pdilc, PdilcEnds::time, PdilcIndex::measured));
   const double pinned =
       limit_of(settings(ControllerKind::pdilc, PdilcEnds::pinned, PdilcIndex::measured));
-  INFO("TDILC " << tdilc << ", commanded " << commanded << ", measured " << measured
-                << ", pinned " << pinned << " µm");
+  INFO("TDILC " << tdilc << ", commanded " << commanded << ", measured " << measured << ", pinned "
+                << pinned << " µm");
   CHECK(rel(commanded, tdilc) <= 1e-9);
   CHECK(measured <= 0.095);
   CHECK(pinned > 2.0 * measured);
@@ -160,9 +160,9 @@ TEST_CASE("PDILC's index and master shape: bad input is refused with a message",
   tr.y[mid] = tr.y[mid];  // the slave stays on the contour: y is a function of x
   for (std::size_t k = mid; k < mid + 50; ++k) tr.y[k] = tr.y[mid];
   LearningSettings s = settings(ControllerKind::pdilc, PdilcEnds::time, PdilcIndex::measured);
-  CHECK_THROWS_WITH(resolve_learning(st, tr, s),
-                    Catch::Contains("--index measured") && Catch::Contains("rests mid-path") &&
-                        Catch::Contains("--index commanded"));
+  CHECK_THROWS_WITH(resolve_learning(st, tr, s), Catch::Contains("--index measured") &&
+                                                     Catch::Contains("rests mid-path") &&
+                                                     Catch::Contains("--index commanded"));
   s.index = PdilcIndex::commanded;
   const LearningSetup ok = resolve_learning(st, tr, s);
   CHECK(ok.grid.sample_grid());

@@ -89,9 +89,9 @@ struct LearningSetup {
   PidGains gains[2];               // learning gains per axis (0 = x, 1 = y)
   LearningCoefficients coeffs[2];  // a, b of eq. (20) per axis
   QFilter q;                       // designed for the learning grid's sampling rate
-  double ts_s = 0.0;  // the stage's sample time Ts [s]
+  double ts_s = 0.0;               // the stage's sample time Ts [s]
   double step = 0.0;  // Ts [s] (TDILC, CCILC, PDILC on the sample grid) or Δx [µm] (uniform grid)
-  std::size_t grid_points = 0;     // N samples (TDILC, CCILC) or M nodes (PDILC)
+  std::size_t grid_points = 0;  // N samples (TDILC, CCILC) or M nodes (PDILC)
 
   // TDILC with a model-based law: the law of each axis on its loop model (the stage's linear
   // loop under its feedback gains; a setup for other feedback gains needs resolve_model_laws).

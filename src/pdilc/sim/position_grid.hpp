@@ -95,8 +95,7 @@ struct PositionTable {
   }
   double at(std::size_t k, double master) const {
     const std::size_t i = entry(k, master);
-    if (!grid->sample_grid() || i < rest_before || i >= rest_before + grid->nodes)
-      return table[i];
+    if (!grid->sample_grid() || i < rest_before || i >= rest_before + grid->nodes) return table[i];
     const double w = grid->weight(i - rest_before, master);
     return w == 0.0 ? table[i] : (1.0 - w) * table[i] + w * table[i + 1];
   }

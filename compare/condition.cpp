@@ -9,7 +9,9 @@
 namespace pdilc {
 namespace {
 
-constexpr const char* kForms = "expected nominal, override:F, master-friction[:F] or noise:S:Q";
+constexpr const char* kForms =
+    "expected nominal, override:F, override-profile:F1:F2[:...], master-friction[:F] or "
+    "noise:S:Q";
 
 double number_of(const std::string& text, const std::string& field, const std::string& cond,
                  const std::string& option) {
@@ -29,12 +31,23 @@ std::string Condition::label() const {
       return "nominal";
     case ConditionKind::override_speed:
       return "override:" + shortest(factor);
+    case ConditionKind::override_profile: {
+      std::string s = "override-profile";
+      for (double f : profile) s += ":" + shortest(f);
+      return s;
+    }
     case ConditionKind::master_friction:
       return friction ? "master-friction:" + shortest(*friction) : "master-friction";
     case ConditionKind::noise:
       return "noise:" + shortest(noise_um) + ":" + shortest(quantization_um);
   }
   return "?";
+}
+
+std::vector<double> Condition::feed_profile() const {
+  if (kind == ConditionKind::override_speed) return {factor, factor};
+  if (kind == ConditionKind::override_profile) return profile;
+  return {};
 }
 
 Condition parse_condition(const std::string& text, const std::string& option) {
@@ -51,6 +64,18 @@ Condition parse_condition(const std::string& text, const std::string& option) {
     c.factor = number_of(parts[1], "F", text, option);
     require(c.factor > 0.0, option, ": condition '", text, "': override factor ", c.factor,
             ": expected F > 0");
+  } else if (name == "override-profile") {
+    require(parts.size() >= 3, option, ": condition '", text,
+            "': expected override-profile:F1:F2[:...] (at least two speed factors, each > 0, "
+            "at equally spaced fractions of the path)");
+    c.kind = ConditionKind::override_profile;
+    for (std::size_t i = 1; i < parts.size(); ++i) {
+      const std::string field = "F" + std::to_string(i);
+      const double f = number_of(parts[i], field, text, option);
+      require(f > 0.0, option, ": condition '", text, "': override factor ", field, " = ", f,
+              ": expected > 0");
+      c.profile.push_back(f);
+    }
   } else if (name == "master-friction") {
     require(parts.size() <= 2, option, ": condition '", text,
             "': expected master-friction or master-friction:F (F: Coulomb friction >= 0 "

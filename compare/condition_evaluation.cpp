@@ -24,7 +24,7 @@ RmsValues values_of(const TrialTrace& t) { return {t.rms_x, t.rms_y, t.rms_conto
 }  // namespace
 
 ConditionResult evaluate_condition(const FrozenController& c, const Trajectory& nominal,
-                                   const Condition& condition, int relearn) {
+                                   const Condition& condition, int relearn, TimeTablePlay play) {
   require(relearn >= 1 && relearn <= LearningSettings::kMaxIterations, "relearning iterations ",
           relearn, ": expected 1..", LearningSettings::kMaxIterations);
   ConditionResult r;
@@ -32,14 +32,17 @@ ConditionResult evaluate_condition(const FrozenController& c, const Trajectory& 
   Stage stage = c.stage;
   Trajectory trajectory = nominal;
   Integrator integrator = Integrator::exact;
-  double factor = 1.0;
+  // The identity warp unless a feed override warps the time axis.
+  std::vector<double> warp(nominal.size());
+  for (std::size_t k = 0; k < warp.size(); ++k) warp[k] = static_cast<double>(k);
   const int master = c.settings.controller == ControllerKind::pdilc ? c.setup.master : 0;
   switch (condition.kind) {
     case ConditionKind::nominal:
       break;
     case ConditionKind::override_speed:
-      factor = condition.factor;
-      trajectory = scale_trajectory_time(nominal, factor);
+    case ConditionKind::override_profile:
+      trajectory = override_trajectory(nominal, condition.feed_profile(), c.settings.master, &warp);
+      r.overridden = true;
       break;
     case ConditionKind::master_friction:
       require(condition.friction.has_value(),
@@ -57,13 +60,15 @@ ConditionResult evaluate_condition(const FrozenController& c, const Trajectory& 
   LearningSettings ls = c.settings;
   ls.iterations = relearn;
   // PDILC's table is applied as learned: its grid and layout carried over to the trajectory
-  // (the nodes at the master's position, the rests by the sample count). The time-indexed
-  // tables are resampled with the override, as a controller that knows it would.
+  // (the nodes at the master's position, the rests by the sample count), with no knowledge of
+  // an override. The time-indexed tables are played by sample index or resampled with the
+  // override's warp (`play`).
   LearningSetup setup = ls.controller == ControllerKind::pdilc
                             ? carry_over(c.setup, trajectory)
                             : resolve_learning(stage, trajectory, ls);
   setup.iterations = relearn;
-  Tables tables = transfer_tables(c.setup, setup, c.limit, factor);
+  if (time_indexed(ls.controller)) r.play = play;
+  Tables tables = transfer_tables(c.setup, setup, c.limit, warp, r.play);
   try {
     LearningStep step(TrialRunner(stage, trajectory, integrator), setup);
     TrialTrace trace;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "pdilc/compare/condition.hpp"
+#include "pdilc/compare/time_scaling.hpp"
 #include "pdilc/learning/learning_step.hpp"
 
 namespace pdilc {
@@ -24,6 +25,10 @@ struct RmsValues {
 struct ConditionResult {
   std::string condition;  // its label
   bool evaluated = false;
+  // Under a feed override (override, override-profile): the trajectory was warped, and a
+  // time-indexed table was played or resampled (`play`).
+  bool overridden = false;
+  TimeTablePlay play = TimeTablePlay::resampled;
   std::string message;  // why not evaluated (a simulation failed)
   RmsValues frozen;     // the trial applying the limit's tables (adapted to the condition)
   RmsValues relearned;  // the trial after `relearn` learning iterations from them
@@ -36,12 +41,15 @@ struct ConditionResult {
 // (the rests before and after the motion); 0 for a zero error.
 double rest_share(const std::vector<double>& contour, const std::vector<double>& master);
 
-// Evaluates `c` under `condition` on `nominal` (the trajectory it was tuned on): override
-// scales the time axis (time_scaling.hpp), master-friction adds Coulomb friction to the master
+// Evaluates `c` under `condition` on `nominal` (the trajectory it was tuned on): override and
+// override-profile warp the time axis (time_scaling.hpp; the path measured along the master of
+// c.settings, the same for every learner), a time-indexed table is then applied as `play` says
+// (PDILC's is carried over as it is), master-friction adds Coulomb friction to the master
 // axis (x; PDILC: its master) on the CVODE path, noise puts the measurement model on both axes
 // while learning and evaluating. A master-friction condition must have its value resolved.
 // Simulation failures are reported in the result; bad settings throw pdilc::Error.
 ConditionResult evaluate_condition(const FrozenController& c, const Trajectory& nominal,
-                                   const Condition& condition, int relearn = 10);
+                                   const Condition& condition, int relearn = 10,
+                                   TimeTablePlay play = TimeTablePlay::resampled);
 
 }  // namespace pdilc

@@ -35,10 +35,13 @@ void add_compare_command(CLI::App& app) {
   add_scenario_options(sub, sc.stage, sc.trajectory, sc.axis_x, sc.axis_y);
   sub->add_option("--learners", o->learners, "comma-separated: tdilc, pdilc, ccilc")
       ->capture_default_str();
-  sub->add_option("--conditions", o->conditions,
-                  "comma-separated: nominal, override:F (F x the speed), master-friction[:F] "
-                  "(Coulomb friction [input units]; default 5 % of the master's peak |u|), "
-                  "noise:S:Q (encoder noise [µm RMS], quantisation [µm])")
+  sub->add_option(
+         "--conditions", o->conditions,
+         "comma-separated: nominal, override:F (F x the speed), override-profile:F1:F2[:...] "
+         "(the override turned during the move: F1 at the start of the master's travel, "
+         "Fn at its end, linear between equally spaced fractions), master-friction[:F] "
+         "(Coulomb friction [input units]; default 5 % of the master's peak |u|), "
+         "noise:S:Q (encoder noise [µm RMS], quantisation [µm])")
       ->capture_default_str();
   sub->add_option("--relearn", o->relearn,
                   "learning iterations from the frozen table under each condition")

@@ -25,6 +25,14 @@ TEST_CASE("compare bad input: learners, conditions, budget", "[cli][compare]") {
   CHECK_THAT(bad("compare --no-report --conditions nominal,override:0"),
              Catch::Contains("--conditions: condition 'override:0': override factor 0: "
                              "expected F > 0"));
+  CHECK_THAT(bad("compare --no-report --conditions nominal,override-profile:1:0"),
+             Catch::StartsWith("pdilc: --conditions: condition 'override-profile:1:0': override "
+                               "factor F2 = 0: expected > 0"));
+  CHECK_THAT(bad("compare --no-report --conditions override-profile:1.2"),
+             Catch::Contains("--conditions: condition 'override-profile:1.2': expected "
+                             "override-profile:F1:F2[:...] (at least two speed factors"));
+  CHECK_THAT(bad("compare --no-report --conditions override-profile:1:fast"),
+             Catch::Contains("F2 'fast' is not a finite number"));
   CHECK_THAT(bad("compare --no-report --conditions master-friction:-1"),
              Catch::Contains("friction -1: expected F >= 0 [input units]"));
   CHECK_THAT(bad("compare --no-report --conditions noise:-1:0"),

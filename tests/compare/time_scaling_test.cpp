@@ -1,7 +1,7 @@
 // A feed-rate override: the trajectory at another speed with its geometry unchanged, an
 // override of 1 that is the nominal condition exactly, TDILC's table resampled onto the scaled
-// time axis against an independent interpolation, PDILC's position table reused as it is; the
-// other conditions against the nominal one.
+// time axis against an independent interpolation, PDILC's table reused as it is (carried over);
+// the other conditions against the nominal one.
 #include "pdilc/compare/time_scaling.hpp"
 
 #include <algorithm>
@@ -11,26 +11,14 @@
 #include "pdilc/compare/comparison.hpp"
 #include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/plants/stage_file.hpp"
+#include "tests/compare/frozen_support.hpp"
 #include "tests/test_trajectories.hpp"
 
 using namespace pdilc;
+using pdilc::test::frozen;
 using pdilc::test::short_triangle;
 
 namespace {
-
-// The stage's gains with the paper-compatible Q, frozen at their learning limit.
-FrozenController frozen(ControllerKind k, const Trajectory& tr,
-                        PdilcEnds ends = PdilcEnds::pinned) {
-  FrozenController c;
-  c.stage = builtin_paper_stage();
-  c.settings.controller = k;
-  c.settings.q = QFilterSpec::parse("lowpass:2:1");
-  c.settings.ends = ends;
-  c.setup = resolve_learning(c.stage, tr, c.settings);
-  LearningStep step(TrialRunner(c.stage, tr, Integrator::exact), c.setup);
-  c.limit = converged_limit(step).learned;
-  return c;
-}
 
 // The independent reference: linear interpolation in time of the samples (t_j, v_j) at t.
 double interpolate_in_time(const std::vector<double>& t, const std::vector<double>& v, double at) {
@@ -108,17 +96,19 @@ TEST_CASE("an override of 1.0 equals the nominal condition exactly", "[compare]"
   }
 }
 
-TEST_CASE("at another speed PDILC's position table is the same table and TDILC's is resampled",
+TEST_CASE("at another speed PDILC's table is the same table and TDILC's is resampled",
           "[compare]") {
   const Stage& st = builtin_paper_stage();
   const Trajectory tr = short_triangle(st);
   for (double f : {0.8, 1.25}) {
     INFO("factor " << f);
     const Trajectory fast = scale_trajectory_time(tr, f);
+    const std::vector<double> warp = feed_override_warp(tr, {f, f});
+    REQUIRE(warp.size() == fast.size());
     for (ControllerKind k : {ControllerKind::tdilc, ControllerKind::ccilc}) {
       const FrozenController fc = frozen(k, tr);
       const LearningSetup to = resolve_learning(fc.stage, fast, fc.settings);
-      const Tables t = transfer_tables(fc.setup, to, fc.limit, f);
+      const Tables t = transfer_tables(fc.setup, to, fc.limit, warp);
       for (int a = 0; a < 2; ++a) {
         REQUIRE(t[a].size() == fast.size());
         double worst = 0.0;
@@ -128,34 +118,21 @@ TEST_CASE("at another speed PDILC's position table is the same table and TDILC's
         CHECK(worst < 1e-9);
       }
     }
-    // PDILC: the same grid, the same numbers, entry by entry.
-    FrozenController pd = frozen(ControllerKind::pdilc, tr);
-    LearningSettings ls = pd.settings;
-    ls.dx_um = pd.setup.grid.dx;
-    const LearningSetup to = resolve_learning(pd.stage, fast, ls);
-    REQUIRE(to.grid.nodes == pd.setup.grid.nodes);
-    const Tables t = transfer_tables(pd.setup, to, pd.limit, f);
-    for (int a = 0; a < 2; ++a) {
-      REQUIRE(t[a] == pd.limit[a]);
-      CHECK(*std::max_element(t[a].begin(), t[a].end()) > 0.0);
-    }
-    // The hybrid table: its position cells the same, its time-indexed rests resampled.
-    const FrozenController hy = frozen(ControllerKind::pdilc, tr, PdilcEnds::time);
-    LearningSettings hs = hy.settings;
-    hs.dx_um = hy.setup.grid.dx;
-    const LearningSetup hto = resolve_learning(hy.stage, fast, hs);
-    const Tables h = transfer_tables(hy.setup, hto, hy.limit, f);
-    REQUIRE(hy.setup.rest_before > 0);
-    for (int a = 0; a < 2; ++a) {
-      REQUIRE(h[a].size() == hto.table_size());
-      for (std::size_t i = 0; i < hy.setup.grid_points; ++i)
-        REQUIRE(h[a][hto.rest_before + i] == hy.limit[a][hy.setup.rest_before + i]);
-      const std::vector<double> before(hy.limit[a].begin(),
-                                       hy.limit[a].begin() + hy.setup.rest_before);
-      std::vector<double> t_before(before.size());
-      for (std::size_t k = 0; k < before.size(); ++k) t_before[k] = tr.t[k];
-      for (std::size_t k = 0; k < hto.rest_before; ++k)
-        CHECK(h[a][k] == Approx(interpolate_in_time(t_before, before, fast.t[k] * f)).margin(1e-9));
+    // PDILC, pinned and hybrid (its rests by the sample count since the start and since the
+    // master arrived): carried over, the same table entry by entry.
+    for (PdilcEnds ends : {PdilcEnds::pinned, PdilcEnds::time}) {
+      INFO("ends " << to_string(ends));
+      const FrozenController pd = frozen(ControllerKind::pdilc, tr, ends);
+      const LearningSetup to = carry_over(pd.setup, fast);
+      const Tables t = transfer_tables(pd.setup, to, pd.limit, warp);
+      for (int a = 0; a < 2; ++a) {
+        REQUIRE(t[a] == pd.limit[a]);
+        CHECK(*std::max_element(t[a].begin(), t[a].end()) > 0.0);
+      }
+      if (ends == PdilcEnds::time) {
+        REQUIRE(pd.setup.rest_before > 0);
+        CHECK(to.k_move != pd.setup.k_move);  // the master leaves its start at another sample
+      }
     }
   }
   // Different grids are refused.
@@ -163,7 +140,7 @@ TEST_CASE("at another speed PDILC's position table is the same table and TDILC's
   LearningSettings other = pd.settings;
   other.dx_um = 2.0 * pd.setup.grid.dx;
   const LearningSetup coarse = resolve_learning(pd.stage, tr, other);
-  CHECK_THROWS_WITH(transfer_tables(pd.setup, coarse, pd.limit, 1.0),
+  CHECK_THROWS_WITH(transfer_tables(pd.setup, coarse, pd.limit, feed_override_warp(tr, {1, 1})),
                     Catch::Contains("the position grid differs"));
 }
 

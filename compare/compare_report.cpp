@@ -58,10 +58,18 @@ std::string format_compare_table(const CompareOutcome& o) {
     md << "\n";
   }
   md << "\nContour RMS [µm]; frozen: the tuned table at its learning limit, adapted to the "
-        "condition; relearned: after the relearning iterations from it.\n\n";
+        "condition; relearned: after the relearning iterations from it. Under a feed override "
+        "a time-indexed table is resampled with the override in its learner's row and played "
+        "by sample index in its -played row; PDILC's table is applied as learned.\n\n";
   for (const auto& l : o.learners) {
     md << "- " << l.name() << ": ";
-    if (l.ends_variant)
+    if (l.play_variant)
+      md << "the tuned " << to_string(l.learner)
+         << " table played by sample index as learned under the feed overrides (the last "
+            "entry held beyond its end): a controller that does not know the override; the "
+            "same as the "
+         << to_string(l.learner) << " row under the other conditions\n";
+    else if (l.ends_variant)
       md << "the tuned " << to_string(l.learner) << " gains with the rests "
          << (*l.ends_variant == PdilcEnds::time ? "learned in time (a hybrid table)"
                                                 : "in the end cells, end nodes pinned")
@@ -92,6 +100,10 @@ nlohmann::json compare_to_json(const CompareOutcome& o) {
       e["variant_of"] = to_string(l.learner);
       e["ends"] = to_string(*l.ends_variant);
     }
+    if (l.play_variant) {
+      e["variant_of"] = to_string(l.learner);
+      e["table"] = to_string(*l.play_variant);
+    }
     if (!l.tuned) {
       e["reason"] = l.reason;
       e["gains"] = nullptr;
@@ -107,11 +119,13 @@ nlohmann::json compare_to_json(const CompareOutcome& o) {
     e["tune_seconds"] = l.tune_seconds;
     nlohmann::json conds = nlohmann::json::object();
     for (const auto& c : l.conditions) {
-      if (c.evaluated)
+      if (c.evaluated) {
         conds[c.condition] = {{"frozen", rms_json(c.frozen)},
                               {"relearned", rms_json(c.relearned)},
                               {"rest_share", c.rest_share}};
-      else
+        if (c.overridden && time_indexed(l.learner))
+          conds[c.condition]["table"] = to_string(c.play);
+      } else
         conds[c.condition] = {{"error", c.message}};
     }
     e["conditions"] = conds;

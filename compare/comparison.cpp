@@ -1,5 +1,6 @@
 #include "pdilc/compare/comparison.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -35,7 +36,7 @@ bool CompareOutcome::any_compared() const {
 
 const LearnerResult* CompareOutcome::find(ControllerKind k) const {
   for (const auto& l : learners)
-    if (l.learner == k && !l.ends_variant) return &l;
+    if (l.learner == k && !l.is_variant()) return &l;
   return nullptr;
 }
 
@@ -45,9 +46,16 @@ const LearnerResult* CompareOutcome::variant(ControllerKind k) const {
   return nullptr;
 }
 
+const LearnerResult* CompareOutcome::played(ControllerKind k) const {
+  for (const auto& l : learners)
+    if (l.learner == k && l.play_variant == TimeTablePlay::played) return &l;
+  return nullptr;
+}
+
 std::string LearnerResult::name() const {
   std::string n = to_string(learner);
   if (ends_variant) n += std::string("-ends-") + to_string(*ends_variant);
+  if (play_variant) n += std::string("-") + to_string(*play_variant);
   return n;
 }
 
@@ -108,10 +116,23 @@ LearnerResult end_variant(const LearnerResult& tuned, FrozenController fc,
   return r;
 }
 
+// The tuned time-indexed table played by sample index under the feed overrides; the other
+// conditions apply the same table as the learner's own row (the identity warp): copied.
+LearnerResult played_variant(const LearnerResult& tuned, const FrozenController& fc,
+                             const Trajectory& trajectory, const std::vector<Condition>& conditions,
+                             int relearn) {
+  LearnerResult r = tuned;
+  r.play_variant = TimeTablePlay::played;
+  for (std::size_t i = 0; i < conditions.size(); ++i)
+    if (tuned.conditions[i].overridden)
+      r.conditions[i] =
+          evaluate_condition(fc, trajectory, conditions[i], relearn, TimeTablePlay::played);
+  return r;
+}
+
 LearnerResult compare_learner(const CompareRequest& req, const Trajectory& trajectory,
                               ControllerKind kind, const std::vector<Condition>& conditions,
-                              const std::atomic<bool>* stop,
-                              std::optional<LearnerResult>& variant) {
+                              const std::atomic<bool>* stop, std::vector<LearnerResult>& variants) {
   LearnerResult r;
   r.learner = kind;
   TuneScenario sc = req.scenario;
@@ -147,7 +168,12 @@ LearnerResult compare_learner(const CompareRequest& req, const Trajectory& traje
   for (const Condition& c : conditions)
     r.conditions.push_back(evaluate_condition(fc, trajectory, c, req.relearn_iterations));
   if (kind == ControllerKind::pdilc && req.pdilc_end_variant)
-    variant = end_variant(r, fc, trajectory, conditions, req.relearn_iterations);
+    variants.push_back(end_variant(r, fc, trajectory, conditions, req.relearn_iterations));
+  const bool any_override =
+      std::any_of(conditions.begin(), conditions.end(),
+                  [](const Condition& c) { return !c.feed_profile().empty(); });
+  if (time_indexed(kind) && any_override)
+    variants.push_back(played_variant(r, fc, trajectory, conditions, req.relearn_iterations));
   return r;
 }
 
@@ -168,9 +194,9 @@ CompareOutcome run_compare(const CompareRequest& req, const std::atomic<bool>* s
       c.friction = std::stod(significant(kDefaultFrictionFraction * out.master_peak_u, 3));
   for (const Condition& c : conditions) out.conditions.push_back(c.label());
   for (ControllerKind k : req.learners) {
-    std::optional<LearnerResult> variant;
-    out.learners.push_back(compare_learner(req, trajectory, k, conditions, stop, variant));
-    if (variant) out.learners.push_back(*variant);
+    std::vector<LearnerResult> variants;
+    out.learners.push_back(compare_learner(req, trajectory, k, conditions, stop, variants));
+    out.learners.insert(out.learners.end(), variants.begin(), variants.end());
   }
   out.verdict = compare_verdict(out);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

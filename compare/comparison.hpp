@@ -34,7 +34,13 @@ struct LearnerResult {
   // Set for PDILC's end-treatment variant: the tuned PDILC's gains with the other treatment of
   // the rests (the tuner's is `pinned`; the variant learns them in time, a hybrid table).
   std::optional<PdilcEnds> ends_variant;
-  std::string name() const;  // "tdilc", ..., "pdilc-ends-time" for the variant
+  // Set for a time-indexed learner's played variant (TDILC, CCILC): the same tuned table,
+  // played by sample index under the feed overrides (the learner's own row resamples it with
+  // the override); without an override the two are the same table, and its results are copied.
+  std::optional<TimeTablePlay> play_variant;
+  // "tdilc", ..., "pdilc-ends-time", "tdilc-played" for the variants
+  std::string name() const;
+  bool is_variant() const { return ends_variant.has_value() || play_variant.has_value(); }
   bool tuned = false;
   std::string reason;  // why not tuned (excluded), one line
   TuneCandidate gains;
@@ -59,6 +65,7 @@ struct CompareOutcome {
   bool any_compared() const;  // at least one learner evaluated under a condition
   const LearnerResult* find(ControllerKind k) const;     // the learner itself, not a variant
   const LearnerResult* variant(ControllerKind k) const;  // its end-treatment variant
+  const LearnerResult* played(ControllerKind k) const;   // its played variant
 };
 
 // Parses "tdilc,pdilc,ccilc" (at least one, no duplicates; fb has nothing to learn).

@@ -22,8 +22,10 @@ const RmsValues& pick(const ConditionResult& c, bool relearned) {
 // "nominal: CCILC best after relearning (0.1 µm, 12 % below TDILC's 0.11 µm)".
 std::string best_sentence(const CompareOutcome& o, const std::string& label, bool relearned) {
   std::vector<std::pair<double, std::string>> v;
+  // The played rows are discussed under the overrides (override_verdict) and are the learner's
+  // own row elsewhere.
   for (const auto& l : o.learners)
-    if (const ConditionResult* c = l.find(label); c && c->evaluated)
+    if (const ConditionResult* c = l.find(label); c && c->evaluated && !l.play_variant)
       v.emplace_back(pick(*c, relearned).rms_contour, upper_case(l.name()));
   if (v.empty()) return "";
   std::stable_sort(v.begin(), v.end(),
@@ -45,9 +47,61 @@ std::string join(const std::vector<std::string>& items) {
   return s;
 }
 
-}  // namespace
+// One bullet: where PDILC's frozen table (applied as learned) is below `other`'s frozen table
+// under the feed overrides `labels`, and where it is not, with both numbers.
+std::string override_bullet(const LearnerResult& pd, const LearnerResult& other,
+                            const std::vector<std::string>& labels, const std::string& against) {
+  std::vector<std::string> wins, losses;
+  for (const std::string& label : labels) {
+    const ConditionResult* p = pd.find(label);
+    const ConditionResult* t = other.find(label);
+    if (!p || !t || !p->evaluated || !t->evaluated) continue;
+    const std::string item =
+        label + " (" + um(p->frozen.rms_contour) + " against " + um(t->frozen.rms_contour) + ")";
+    (p->frozen.rms_contour < t->frozen.rms_contour ? wins : losses).push_back(item);
+  }
+  if (wins.empty() && losses.empty()) return "";
+  std::string s = "- Against " + against + ": PDILC's frozen table ";
+  if (losses.empty()) return s + "wins under every override: " + join(wins) + ".";
+  if (wins.empty()) return s + "loses under every override: " + join(losses) + ".";
+  return s + "wins in " + join(wins) + "; not in " + join(losses) + ".";
+}
 
-std::string compare_verdict(const CompareOutcome& o) {
+// Where position indexing wins under the feed overrides: PDILC's frozen table, which knows
+// nothing of the override, against each time-indexed table played by sample index (what its
+// controller does without knowing it) and resampled with the override (the best it can do).
+std::string override_verdict(const CompareOutcome& o) {
+  const LearnerResult* pd = o.find(ControllerKind::pdilc);
+  if (!pd || !pd->tuned) return "";
+  std::vector<std::string> labels;
+  for (const ConditionResult& c : pd->conditions)
+    if (c.overridden && c.evaluated) labels.push_back(c.condition);
+  if (labels.empty()) return "";
+  std::vector<std::string> bullets;
+  for (ControllerKind k : {ControllerKind::tdilc, ControllerKind::ccilc}) {
+    const LearnerResult* resampled = o.find(k);
+    const LearnerResult* played = o.played(k);
+    const std::string name = upper_case(to_string(k));
+    if (played && played->tuned)
+      bullets.push_back(override_bullet(
+          *pd, *played, labels,
+          name + "'s table played by sample index (it does not know the override)"));
+    if (resampled && resampled->tuned)
+      bullets.push_back(override_bullet(
+          *pd, *resampled, labels,
+          name + "'s table resampled with the override (the best a time-indexed table can do)"));
+  }
+  std::string s;
+  for (const std::string& b : bullets)
+    if (!b.empty()) s += "\n" + b;
+  return s.empty() ? s
+                   : "\n\nPosition indexing under the feed overrides (frozen contour RMS, PDILC's "
+                     "table applied as learned):" +
+                         s;
+}
+
+// The best learner per condition, the paper's claim and what the numbers point at.
+std::string claim_verdict(const CompareOutcome& o) {
   std::ostringstream os;
   // Who is excluded, and why.
   for (const auto& l : o.learners)
@@ -170,6 +224,12 @@ std::string compare_verdict(const CompareOutcome& o) {
            << format_number("%+.0f", 100.0 * d) << " % against TDILC's per-axis learning.";
       }
   return os.str();
+}
+
+}  // namespace
+
+std::string compare_verdict(const CompareOutcome& o) {
+  return claim_verdict(o) + override_verdict(o);
 }
 
 }  // namespace pdilc

@@ -40,12 +40,21 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   const Stage& st = builtin_paper_stage();
   const CompareRequest req = tiny_request(short_triangle(st));
   const CompareOutcome o = run_compare(req);
-  // tdilc, pdilc, its end-treatment variant, ccilc.
-  REQUIRE(o.learners.size() == 4);
-  REQUIRE(o.learners[2].ends_variant == PdilcEnds::time);
-  CHECK(o.learners[2].name() == "pdilc-ends-time");
-  CHECK(o.variant(ControllerKind::pdilc) == &o.learners[2]);
-  CHECK(o.find(ControllerKind::pdilc) == &o.learners[1]);
+  // tdilc and its table played by sample index, pdilc and its end-treatment variant, ccilc and
+  // its played table.
+  REQUIRE(o.learners.size() == 6);
+  // The variant: the end treatment the tuner did not search (it tunes the default, in time).
+  REQUIRE(o.learners[3].ends_variant == PdilcEnds::pinned);
+  const std::string variant = "pdilc-ends-pinned";
+  CHECK(o.learners[3].name() == variant);
+  CHECK(o.variant(ControllerKind::pdilc) == &o.learners[3]);
+  CHECK(o.find(ControllerKind::pdilc) == &o.learners[2]);
+  CHECK(o.find(ControllerKind::tdilc) == &o.learners[0]);
+  CHECK(o.played(ControllerKind::tdilc) == &o.learners[1]);
+  CHECK(o.learners[1].name() == "tdilc-played");
+  CHECK(o.played(ControllerKind::ccilc) == &o.learners[5]);
+  CHECK(o.learners[5].name() == "ccilc-played");
+  CHECK(o.played(ControllerKind::pdilc) == nullptr);
   // The default friction: 5 % of the master's feedback-only peak |u|, to three digits.
   REQUIRE(o.master_peak_u > 0.0);
   const std::string friction = o.conditions[2];
@@ -54,14 +63,33 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   CHECK(f == Approx(0.05 * o.master_peak_u).epsilon(5e-3));
   const nlohmann::json j = compare_to_json(o);
   CHECK(j["scenario"] == "triangle");
-  CHECK(j["learners"]["pdilc-ends-time"]["variant_of"] == "pdilc");
-  CHECK(j["learners"]["pdilc-ends-time"]["ends"] == "time");
+  CHECK(j["learners"][variant]["variant_of"] == "pdilc");
+  CHECK(j["learners"][variant]["ends"] == "pinned");
   // The variant has the tuned PDILC's gains, and its own limit.
-  CHECK(j["learners"]["pdilc-ends-time"]["gains"] == j["learners"]["pdilc"]["gains"]);
-  CHECK(j["learners"]["pdilc-ends-time"]["converged_rms_contour"] !=
+  CHECK(j["learners"][variant]["gains"] == j["learners"]["pdilc"]["gains"]);
+  CHECK(j["learners"][variant]["converged_rms_contour"] !=
         j["learners"]["pdilc"]["converged_rms_contour"]);
-  CHECK_THAT(o.verdict, Catch::Contains("With the same gains and the rests learned in time"));
-  for (const char* name : {"tdilc", "pdilc", "pdilc-ends-time", "ccilc"}) {
+  CHECK_THAT(o.verdict, Catch::Contains("With the same gains and the rests in pinned end cells"));
+  // The played rows: the same table as their learner's, played by sample index under the
+  // override (another number), the learner's own numbers without one.
+  for (const char* name : {"tdilc", "ccilc"}) {
+    INFO(name);
+    const auto& own = j["learners"][name];
+    const auto& played = j["learners"][std::string(name) + "-played"];
+    CHECK(played["variant_of"] == name);
+    CHECK(played["table"] == "played");
+    CHECK(played["gains"] == own["gains"]);
+    CHECK(played["conditions"]["override:1.25"]["table"] == "played");
+    CHECK(own["conditions"]["override:1.25"]["table"] == "resampled");
+    CHECK(played["conditions"]["override:1.25"]["frozen"]["rms_contour"] !=
+          own["conditions"]["override:1.25"]["frozen"]["rms_contour"]);
+    CHECK(played["conditions"]["nominal"] == own["conditions"]["nominal"]);
+    CHECK(played["conditions"]["noise:0.01:0.005"] == own["conditions"]["noise:0.01:0.005"]);
+  }
+  CHECK_THAT(o.verdict, Catch::Contains("Position indexing under the feed overrides"));
+  CHECK_THAT(o.verdict, Catch::Contains("- Against TDILC's table played by sample index"));
+  for (const char* name :
+       {"tdilc", "tdilc-played", "pdilc", "pdilc-ends-pinned", "ccilc", "ccilc-played"}) {
     INFO(name);
     const auto& l = j["learners"][name];
     REQUIRE(l["tuned"] == true);
@@ -81,6 +109,7 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   CHECK(j["seconds"].get<double>() > 0.0);
   const std::string table = format_compare_table(o);
   CHECK_THAT(table, Catch::Contains("| ccilc | "));
+  CHECK_THAT(table, Catch::Contains("| tdilc-played | "));
   CHECK_THAT(table, Catch::Contains("override:1.25 frozen / relearned"));
 }
 

@@ -119,3 +119,61 @@ TEST_CASE("an excluded learner is reported with its reason, never dropped", "[co
   CHECK_FALSE(none.any_compared());
   CHECK_THAT(compare_verdict(none), Catch::Contains("No learner could be compared on x."));
 }
+
+TEST_CASE("the verdict says where position indexing wins under the feed overrides", "[compare]") {
+  // PDILC frozen: 1 µm at override:1.25, 0.5 at the profile; TDILC resampled 2 / 0.4, played
+  // 3 / 0.6: PDILC wins against the played table under both overrides, against the resampled
+  // one only at 1.25.
+  CompareOutcome o = outcome(0.3, 0.4);
+  const std::string profile = "override-profile:1:0.7:1.1";
+  o.conditions.push_back(profile);
+  o.learners[0].conditions.push_back(result(profile, 0.4, 0.4));    // TDILC
+  o.learners[1].conditions.push_back(result(profile, 0.5, 0.5));    // PDILC
+  o.learners[2].conditions.push_back(result(profile, 0.45, 0.45));  // CCILC
+  for (LearnerResult& l : o.learners)
+    for (ConditionResult& c : l.conditions) c.overridden = c.condition != "nominal";
+  LearnerResult played = o.learners[0];
+  played.play_variant = TimeTablePlay::played;
+  played.conditions[1] = result("override:1.25", 3.0, 2.5);
+  played.conditions[2] = result(profile, 0.6, 0.41);
+  for (ConditionResult& c : played.conditions) c.overridden = c.condition != "nominal";
+  o.learners.insert(o.learners.begin() + 1, played);
+  CHECK(o.played(ControllerKind::tdilc) == &o.learners[1]);
+  CHECK(o.find(ControllerKind::tdilc) == &o.learners[0]);
+  const std::string v = compare_verdict(o);
+  CHECK_THAT(v, Catch::Contains(
+                    "\n\nPosition indexing under the feed overrides (frozen contour RMS, PDILC's "
+                    "table applied as learned):\n- Against TDILC's table played by sample index "
+                    "(it does not know the override): PDILC's frozen table wins under every "
+                    "override: override:1.25 (1 µm against 3 µm) and override-profile:1:0.7:1.1 "
+                    "(0.5 µm against 0.6 µm).\n- Against TDILC's table resampled with the "
+                    "override (the best a time-indexed table can do): PDILC's frozen table wins "
+                    "in override:1.25 (1 µm against 2 µm); not in override-profile:1:0.7:1.1 "
+                    "(0.5 µm against 0.4 µm)."));
+  // CCILC has no played row here: only its resampled table is compared.
+  CHECK_THAT(v, Catch::Contains("\n- Against CCILC's table resampled with the override (the best "
+                                "a time-indexed table can do): PDILC's frozen table wins in "
+                                "override:1.25 (1 µm against 3 µm); not in "
+                                "override-profile:1:0.7:1.1 (0.5 µm against 0.45 µm)."));
+  CHECK_THAT(v, !Catch::Contains("CCILC's table played"));
+  // The played row is not a contender for the best per condition.
+  CHECK_THAT(v, !Catch::Contains("TDILC-PLAYED"));
+  // Flip the numbers: the bullets follow.
+  o.learners[1].conditions[1] = result("override:1.25", 0.9, 0.9);
+  o.learners[1].conditions[1].overridden = true;
+  CHECK_THAT(compare_verdict(o),
+             Catch::Contains("(it does not know the override): PDILC's frozen table wins in "
+                             "override-profile:1:0.7:1.1 (0.5 µm against 0.6 µm); not in "
+                             "override:1.25 (1 µm against 0.9 µm)."));
+  o.learners[1].conditions[2] = result(profile, 0.45, 0.45);
+  o.learners[1].conditions[2].overridden = true;
+  CHECK_THAT(compare_verdict(o),
+             Catch::Contains("(it does not know the override): PDILC's frozen table loses under "
+                             "every override: override:1.25 (1 µm against 0.9 µm) and "
+                             "override-profile:1:0.7:1.1 (0.5 µm against 0.45 µm)."));
+  // No override among the conditions: no bullets.
+  CHECK_THAT(compare_verdict(outcome(0.3, 0.4)), !Catch::Contains("Position indexing"));
+  // The table names the played row.
+  CHECK_THAT(format_compare_table(o), Catch::Contains("| tdilc-played | "));
+  CHECK(compare_to_json(o)["learners"]["tdilc-played"]["table"] == "played");
+}

@@ -47,24 +47,47 @@ std::string join(const std::vector<std::string>& items) {
   return s;
 }
 
+// Contour RMS values within this relative difference are reported as level, not as a win: on
+// the sample grid PDILC's table and a resampled time table interpolate the same entries, and
+// their results differ in the fourth digit.
+constexpr double kLevel = 0.01;
+
 // One bullet: where PDILC's frozen table (applied as learned) is below `other`'s frozen table
-// under the feed overrides `labels`, and where it is not, with both numbers.
+// under the feed overrides `labels`, level with it, and above it, with both numbers.
 std::string override_bullet(const LearnerResult& pd, const LearnerResult& other,
                             const std::vector<std::string>& labels, const std::string& against) {
-  std::vector<std::string> wins, losses;
+  std::vector<std::string> wins, level, losses;
   for (const std::string& label : labels) {
     const ConditionResult* p = pd.find(label);
     const ConditionResult* t = other.find(label);
     if (!p || !t || !p->evaluated || !t->evaluated) continue;
-    const std::string item =
-        label + " (" + um(p->frozen.rms_contour) + " against " + um(t->frozen.rms_contour) + ")";
-    (p->frozen.rms_contour < t->frozen.rms_contour ? wins : losses).push_back(item);
+    const double vp = p->frozen.rms_contour, vt = t->frozen.rms_contour;
+    const std::string item = label + " (" + um(vp) + " against " + um(vt) + ")";
+    (std::abs(vp - vt) <= kLevel * std::max(vp, vt) ? level
+     : vp < vt                                      ? wins
+                                                    : losses)
+        .push_back(item);
   }
-  if (wins.empty() && losses.empty()) return "";
+  const std::size_t kinds = !wins.empty() + !level.empty() + !losses.empty();
+  if (kinds == 0) return "";
+  const std::string lvl = "is level with it (within " + percent(kLevel) + ")";
   std::string s = "- Against " + against + ": PDILC's frozen table ";
-  if (losses.empty()) return s + "wins under every override: " + join(wins) + ".";
-  if (wins.empty()) return s + "loses under every override: " + join(losses) + ".";
-  return s + "wins in " + join(wins) + "; not in " + join(losses) + ".";
+  if (kinds == 1)
+    return s +
+           (!wins.empty()    ? "wins"
+            : !level.empty() ? lvl
+                             : "loses") +
+           " under every override: " +
+           join(!wins.empty()    ? wins
+                : !level.empty() ? level
+                                 : losses) +
+           ".";
+  std::vector<std::string> parts;
+  if (!wins.empty()) parts.push_back("wins in " + join(wins));
+  if (!level.empty()) parts.push_back(lvl + " in " + join(level));
+  if (!losses.empty()) parts.push_back("loses in " + join(losses));
+  for (std::size_t i = 0; i < parts.size(); ++i) s += (i ? "; " : "") + parts[i];
+  return s + ".";
 }
 
 // Where position indexing wins under the feed overrides: PDILC's frozen table, which knows

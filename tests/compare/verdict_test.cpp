@@ -148,12 +148,12 @@ TEST_CASE("the verdict says where position indexing wins under the feed override
                     "override: override:1.25 (1 µm against 3 µm) and override-profile:1:0.7:1.1 "
                     "(0.5 µm against 0.6 µm).\n- Against TDILC's table resampled with the "
                     "override (the best a time-indexed table can do): PDILC's frozen table wins "
-                    "in override:1.25 (1 µm against 2 µm); not in override-profile:1:0.7:1.1 "
+                    "in override:1.25 (1 µm against 2 µm); loses in override-profile:1:0.7:1.1 "
                     "(0.5 µm against 0.4 µm)."));
   // CCILC has no played row here: only its resampled table is compared.
   CHECK_THAT(v, Catch::Contains("\n- Against CCILC's table resampled with the override (the best "
                                 "a time-indexed table can do): PDILC's frozen table wins in "
-                                "override:1.25 (1 µm against 3 µm); not in "
+                                "override:1.25 (1 µm against 3 µm); loses in "
                                 "override-profile:1:0.7:1.1 (0.5 µm against 0.45 µm)."));
   CHECK_THAT(v, !Catch::Contains("CCILC's table played"));
   // The played row is not a contender for the best per condition.
@@ -163,7 +163,7 @@ TEST_CASE("the verdict says where position indexing wins under the feed override
   o.learners[1].conditions[1].overridden = true;
   CHECK_THAT(compare_verdict(o),
              Catch::Contains("(it does not know the override): PDILC's frozen table wins in "
-                             "override-profile:1:0.7:1.1 (0.5 µm against 0.6 µm); not in "
+                             "override-profile:1:0.7:1.1 (0.5 µm against 0.6 µm); loses in "
                              "override:1.25 (1 µm against 0.9 µm)."));
   o.learners[1].conditions[2] = result(profile, 0.45, 0.45);
   o.learners[1].conditions[2].overridden = true;
@@ -171,6 +171,20 @@ TEST_CASE("the verdict says where position indexing wins under the feed override
              Catch::Contains("(it does not know the override): PDILC's frozen table loses under "
                              "every override: override:1.25 (1 µm against 0.9 µm) and "
                              "override-profile:1:0.7:1.1 (0.5 µm against 0.45 µm)."));
+  // Within 1 %: level, not a win (PDILC on the sample grid against a resampled time table).
+  o.learners[1].conditions[1] = result("override:1.25", 1.005, 1.0);
+  o.learners[1].conditions[1].overridden = true;
+  CHECK_THAT(compare_verdict(o),
+             Catch::Contains("(it does not know the override): PDILC's frozen table is level "
+                             "with it (within 1 %) in override:1.25 (1 µm against 1.005 µm); "
+                             "loses in override-profile:1:0.7:1.1 (0.5 µm against 0.45 µm)."));
+  o.learners[1].conditions[2] = result(profile, 0.4999, 0.4);
+  o.learners[1].conditions[2].overridden = true;
+  CHECK_THAT(compare_verdict(o),
+             Catch::Contains("(it does not know the override): PDILC's frozen table is level "
+                             "with it (within 1 %) under every override: override:1.25 (1 µm "
+                             "against 1.005 µm) and override-profile:1:0.7:1.1 (0.5 µm against "
+                             "0.4999 µm)."));
   // No override among the conditions: no bullets.
   CHECK_THAT(compare_verdict(outcome(0.3, 0.4)), !Catch::Contains("Position indexing"));
   // The table names the played row.

@@ -81,3 +81,19 @@ TEST_CASE("printable: untrusted text on one line, without escape sequences", "[b
   CHECK(printable("a\xE5z") == "a\\xE5z");
   CHECK(printable(std::string("nul\0!", 5)) == "nul\\x00!");
 }
+
+TEST_CASE("quote_cell: one cell for a message, on one line and short", "[base][utf8]") {
+  CHECK(quote_cell("1.5") == "\"1.5\"");
+  CHECK(quote_cell(std::string("a\0b", 3)) == "\"a\\x00b\"");
+  CHECK(quote_cell("a\nb\x1b") == "\"a\\nb\\x1B\"");
+  CHECK(quote_cell(std::string(40, '7')) == "\"" + std::string(40, '7') + "\"");
+  CHECK(quote_cell(std::string(41, '7')) == "\"" + std::string(40, '7') + "...\" (41 bytes)");
+  CHECK(quote_cell("abcdef", 3) == "\"abc...\" (6 bytes)");
+  // A cut never splits a UTF-8 sequence: "µ" is 2 bytes, the 3rd and 4th here.
+  CHECK(quote_cell("ab\xC2\xB5"
+                   "cd",
+                   3) == "\"ab...\" (6 bytes)");
+  CHECK(quote_cell("ab\xC2\xB5"
+                   "cd",
+                   4) == "\"ab\xC2\xB5...\" (6 bytes)");
+}

@@ -1,6 +1,11 @@
 #include "pdilc/base/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -49,30 +54,60 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   forget_temporary(tmp);
 }
 
-std::string read_file(const std::string& path, std::size_t max_bytes) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  require(std::filesystem::exists(status), path, ": cannot open file (does it exist?)");
-  // An ifstream opens a directory and reads nothing: say what it is rather than "empty file".
-  require(!std::filesystem::is_directory(status), path, ": is a directory: expected a file");
-  std::ifstream is(path, std::ios::binary);
-  require(static_cast<bool>(is), path, ": cannot open file: ", std::strerror(errno));
-  if (std::filesystem::is_regular_file(status)) {
-    const auto size = std::filesystem::file_size(path, ec);
-    require(ec || size <= max_bytes, path, ": ", memory_text(static_cast<double>(size)),
-            ": larger than the ", memory_text(static_cast<double>(max_bytes)),
-            " this kind of input file may have");
-  }
-  // Read in blocks, so that a pipe or a device without a size cannot exceed the limit either.
+namespace {
+
+const char* file_kind(mode_t mode) {
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// Reads fd to its end in blocks, so that standard input cannot exceed the limit either.
+std::string read_all(int fd, const std::string& path, std::size_t max_bytes) {
   std::string text;
   char buf[1 << 16];
-  while (is.read(buf, sizeof buf) || is.gcount() > 0) {
-    text.append(buf, static_cast<std::size_t>(is.gcount()));
+  for (;;) {
+    const ssize_t got = ::read(fd, buf, sizeof buf);
+    if (got < 0 && errno == EINTR) continue;
+    require(got >= 0, path, ": read error: ", std::strerror(errno));
+    if (got == 0) return text;
+    text.append(buf, static_cast<std::size_t>(got));
     require(text.size() <= max_bytes, path, ": more than the ",
             memory_text(static_cast<double>(max_bytes)), " this kind of input file may have");
   }
-  require(!is.bad(), path, ": read error: ", std::strerror(errno));
-  return text;
+}
+
+}  // namespace
+
+std::string read_file(const std::string& path, std::size_t max_bytes) {
+  if (path == "-") return read_all(STDIN_FILENO, path, max_bytes);
+  // Opened without blocking and checked on the descriptor itself: a FIFO without a writer
+  // would block open() (and read()) forever, and a check on the name before opening could be
+  // overtaken by a rename.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int why = errno;
+    std::error_code ec;
+    require(std::filesystem::exists(path, ec), path, ": cannot open file (does it exist?)");
+    fail(path, ": cannot open file: ", std::strerror(why));
+  }
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  require(::fstat(fd, &st) == 0, path, ": cannot open file: ", std::strerror(errno));
+  // An ifstream opens a directory and reads nothing: say what it is rather than "empty file".
+  require(!S_ISDIR(st.st_mode), path, ": is a directory: expected a file");
+  require(S_ISREG(st.st_mode), path, ": is ", file_kind(st.st_mode),
+          ": expected a regular file (or - for standard input)");
+  const auto size = static_cast<std::uintmax_t>(st.st_size);
+  require(size <= max_bytes, path, ": ", memory_text(static_cast<double>(size)),
+          ": larger than the ", memory_text(static_cast<double>(max_bytes)),
+          " this kind of input file may have");
+  return read_all(fd, path, max_bytes);
 }
 
 }  // namespace pdilc

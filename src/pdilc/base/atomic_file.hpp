@@ -11,8 +11,9 @@ namespace pdilc {
 void write_file_atomic(const std::string& path, const std::string& content);
 // Creates a directory (and its parents); throws naming the path on failure.
 void make_directories(const std::string& path);
-// Reads a whole file; throws naming the path if it is missing, a directory, unreadable or
-// larger than `max_bytes`.
+// Reads a whole file ("-": standard input); throws naming the path if it is missing, a
+// directory, a FIFO, a device or a socket (a FIFO without a writer would block forever),
+// unreadable or larger than `max_bytes`.
 std::string read_file(const std::string& path, std::size_t max_bytes = kMaxInputFileBytes);
 
 }  // namespace pdilc

@@ -39,4 +39,9 @@ std::size_t require_size(double count, std::size_t limit, double bytes_each,
                     unit));
 }
 
+void require_thread_count(long long threads, const std::string& option) {
+  require(threads >= 1 && threads <= kMaxThreads, option, " ", threads, ": expected 1..",
+          kMaxThreads);
+}
+
 }  // namespace pdilc

@@ -24,6 +24,17 @@ constexpr long long kMaxDelaySamples = 1000;
 constexpr std::size_t kMaxInputFileBytes = 256u << 20;  // CSV files
 constexpr std::size_t kMaxTomlBytes = 16u << 20;
 constexpr std::size_t kMaxTomlLineBytes = 4096;
+// Arrays and inline tables nested in a TOML document. toml11 parses them by recursion, one
+// stack frame chain per level: 10 000 levels (a 40 kB file) overflow the 8 MB stack. pdilc's
+// documents nest 2 deep ([[a]] headers, arrays of arrays); 32 leaves room and costs nothing.
+constexpr std::size_t kMaxTomlNesting = 32;
+// Samples of an identification log (2 M: 33 min at 1 kHz). The fit evaluates the model's
+// recursion and its derivatives over every sample in every Levenberg-Marquardt iteration of every
+// start and order, so its time grows with the samples (measured in docs/reliability.md).
+constexpr std::size_t kMaxLogSamples = 2'000'000;
+// Worker threads of one process (--threads): more than the machines pdilc runs on have cores
+// only costs memory (each evaluator thread holds its own trial traces).
+constexpr int kMaxThreads = 64;
 
 // "1.5 GB", "80 PB": a byte count for messages.
 std::string memory_text(double bytes);
@@ -37,5 +48,9 @@ std::string size_message(double count, std::size_t limit, double count_bytes, do
 // linear in the count (a double, so that an overflowing product is caught too). Returns it.
 std::size_t require_size(double count, std::size_t limit, double bytes_each,
                          const std::string& what, const std::string& unit);
+
+// Throws pdilc::Error "OPTION N: expected 1..64" unless 1 <= threads <= kMaxThreads:
+// the one check of every --threads.
+void require_thread_count(long long threads, const std::string& option = "--threads");
 
 }  // namespace pdilc

@@ -101,4 +101,14 @@ std::string printable(std::string_view text) {
   return out;
 }
 
+std::string quote_cell(std::string_view text, std::size_t max_bytes) {
+  if (text.size() <= max_bytes) return "\"" + printable(text) + "\"";
+  std::size_t cut = max_bytes;
+  // Never split a UTF-8 sequence: back off over continuation bytes (at most 3).
+  for (int k = 0; k < 3 && cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80; ++k)
+    --cut;
+  return "\"" + printable(text.substr(0, cut)) + "...\" (" + std::to_string(text.size()) +
+         " bytes)";
+}
+
 }  // namespace pdilc

@@ -25,4 +25,10 @@ std::optional<Utf8Problem> find_utf8_problem(std::string_view text, bool allow_n
 // neither break the line nor send terminal escape sequences.
 std::string printable(std::string_view text);
 
+// How a message quotes one cell, value or argument taken from input: `printable(text)` in double
+// quotes, cut after the first `max_bytes` bytes (at a character boundary) with "..." and the
+// whole length, so that a 100 000-digit number does not become a 100 kB line:
+// "0.0\x0003", "99999999...99999999..." (100000 bytes).
+std::string quote_cell(std::string_view text, std::size_t max_bytes = 40);
+
 }  // namespace pdilc

@@ -12,6 +12,7 @@
 
 using namespace pdilc;
 using Catch::Contains;
+using Catch::StartsWith;
 
 TEST_CASE("TOML text that is not UTF-8 is refused before parsing, naming line and byte",
           "[io][toml][bad-input]") {
@@ -69,4 +70,69 @@ TEST_CASE("integer fields: range-checked, never narrowed", "[io][toml][bad-input
                       Contains("sec.absent: missing (expected an integer in [0, 10])"));
   REQUIRE_THROWS_WITH(t.integers("list", 1, 100),
                       "i.toml:5: sec.list[2]: expected an integer in [1, 100], got 4294967297");
+}
+
+namespace {
+std::string nested(const std::string& open, const std::string& close, int n,
+                   const std::string& sep) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += open + sep;
+  for (int i = 0; i < n; ++i) s += close + sep;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("F1: arrays and inline tables nested too deep are refused before toml11 recurses",
+          "[io][toml][bad-input]") {
+  // 10 000 levels, one bracket a line (40 kB, under every other limit): toml11 overflowed the
+  // stack (SIGSEGV).
+  const std::string deep = "a = 1\nextra = " + nested("[", "]", 10000, "\n");
+  REQUIRE(deep.size() < kMaxTomlBytes);
+  REQUIRE_THROWS_WITH(parse_toml_text(deep, "d.toml"),
+                      "d.toml:34: column 1: arrays and inline tables nested 33 deep: deeper than "
+                      "the 32 levels a TOML document may have");
+  REQUIRE_THROWS_WITH(parse_toml_text("x = " + nested("[", "]", 200000, ""), "w.toml"),
+                      Contains("w.toml:1: column 37: arrays and inline tables nested 33 deep"));
+  std::string tables = "t = ";
+  for (int i = 0; i < 40; ++i) tables += "{a = ";
+  tables += "1" + std::string(40, '}') + "\n";
+  REQUIRE_THROWS_WITH(parse_toml_text(tables, "t.toml"),
+                      Contains("t.toml:1: column ") && Contains("nested 33 deep"));
+  // At the limit the document is read; brackets in strings, comments and table headers do not
+  // count.
+  const TomlValue ok = parse_toml_text("x = " + nested("[", "]", 32, "") + "\n", "ok.toml");
+  CHECK(TomlTable(ok, "").has("x"));
+  const std::string brackets(100, '[');
+  std::string quoted_text = "s = \"" + brackets + "\\\"" + brackets + "\"\nl = '" + brackets +
+                            "'\n# " + brackets + "\nm = \"\"\"\n" + brackets + "\n\"\"\"\nn = '''" +
+                            brackets + "'''\n";
+  for (int i = 0; i < 100; ++i) quoted_text += "[[p]]\nv = [[1], [2]]\n";
+  const TomlValue q = parse_toml_text(quoted_text, "q.toml");
+  CHECK(TomlTable(q, "").string_or("s", "") == brackets + "\"" + brackets);
+  CHECK(q.at("p").as_array().size() == 100);
+}
+
+TEST_CASE("F5: duplicate keys and unclosed arrays, in a user's words", "[io][toml][bad-input]") {
+  // Used to read "toml::insert_value: value ("kp") already exists."
+  const auto error = [](const std::string& text) {
+    try {
+      parse_toml_text(text, "s.toml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const std::string dup = error("[x.feedback]\nkp = 3.0\nki = 1.0\nkp = 1.0\n");
+  CHECK_THAT(dup, StartsWith("s.toml:") && Contains(": column ") &&
+                      Contains(": TOML syntax error: key \"kp\" defined twice (a key may appear "
+                               "once in a table)"));
+  for (const std::string& text :
+       {std::string("a = [1, 2,\n"), std::string("a = [1, 2\nb = 3\n"), std::string("a = [\n"),
+        std::string("[x]\n[x]\n"), std::string("a = {b = 1\n"), std::string("a = 1\na = 2\n")}) {
+    const std::string msg = error(text);
+    INFO(text << " -> " << msg);
+    CHECK_THAT(msg, StartsWith("s.toml:") && Contains(": TOML syntax error: "));
+    CHECK(msg.find("toml::") == std::string::npos);
+    CHECK(msg.find('\n') == std::string::npos);
+  }
 }

@@ -7,9 +7,48 @@
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/number_text.hpp"
+#include "pdilc/base/utf8.hpp"
 #include "pdilc/io/delimited_text.hpp"
 
 namespace pdilc {
+namespace {
+
+// Whether `s` is a decimal number: [+-] digits [. digits] [(e|E) [+-] digits], with at least
+// one digit before the exponent.
+bool is_decimal(const std::string& s) {
+  const auto digits = [&](std::size_t& i) {
+    const std::size_t from = i;
+    while (i < s.size() && s[i] >= '0' && s[i] <= '9') ++i;
+    return i - from;
+  };
+  std::size_t i = 0;
+  if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+  std::size_t mantissa = digits(i);
+  if (i < s.size() && s[i] == '.') mantissa += digits(++i);
+  if (mantissa == 0) return false;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+    if (digits(i) == 0) return false;
+  }
+  return i == s.size();
+}
+
+}  // namespace
+
+double csv_number(const std::string& cell, const std::string& where) {
+  if (!is_decimal(cell)) {
+    const auto v = number_from_text(cell);  // what strtod would have made of it
+    if (!v) fail(where, ": ", quote_cell(cell), " is not a number");
+    if (!std::isfinite(*v)) fail(where, ": ", quote_cell(cell), ": expected a finite number");
+    fail(where, ": ", quote_cell(cell),
+         " is not a decimal number (hexadecimal and other forms are not accepted)");
+  }
+  const auto v = number_from_text(cell);
+  if (!v || !std::isfinite(*v))
+    fail(where, ": ", quote_cell(cell), ": expected a finite number (a double reaches 1.8e308)");
+  return *v;
+}
 
 CsvColumns parse_numeric_csv(const std::string& text, const std::string& name,
                              const std::vector<std::string>& header) {
@@ -27,24 +66,17 @@ CsvColumns parse_numeric_csv(const std::string& text, const std::string& name,
     const auto cells = split_cells(t, ',');
     if (!have_header) {
       if (cells != header)
-        fail(name, ":", lineno, ": header is \"", t, "\": expected exactly \"", join_cells(header),
-             "\"");
+        fail(name, ":", lineno, ": header is ", quote_cell(t, 80), ": expected exactly \"",
+             join_cells(header), "\"");
       have_header = true;
       continue;
     }
     if (cells.size() != header.size())
       fail(name, ":", lineno, ": ", cells.size(), " fields: expected ", header.size(), " (",
            join_cells(header), ")");
-    for (size_t j = 0; j < cells.size(); ++j) {
-      const auto number = number_from_text(cells[j]);
-      if (!number)
-        fail(name, ":", lineno, ": column ", header[j], ": \"", cells[j], "\" is not a number");
-      const double v = *number;
-      if (!std::isfinite(v))
-        fail(name, ":", lineno, ": column ", header[j], ": ", cells[j],
-             ": expected a finite number");
-      csv.columns[j].push_back(v);
-    }
+    for (size_t j = 0; j < cells.size(); ++j)
+      csv.columns[j].push_back(
+          csv_number(cells[j], name + ":" + std::to_string(lineno) + ": column " + header[j]));
     csv.lines.push_back(lineno);
   }
   if (!have_header) fail(name, ": empty file: expected a header \"", join_cells(header), "\"");

@@ -13,6 +13,12 @@ struct CsvColumns {
   std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
 };
 
+// The number in one cell of a CSV file or log, `where` naming it ("FILE:LINE: column x"): plain
+// decimal text only ("-1.5", "2e-3", ".5"), finite. Hexadecimal ("0x1f"), "inf", "nan" and
+// the other forms strtod reads are refused, as are numbers beyond the range of a double; the
+// message quotes the cell on one line, shortened (quote_cell() of base/utf8.hpp).
+double csv_number(const std::string& cell, const std::string& where);
+
 // Reads a CSV whose header is exactly `header` (e.g. {"t","x","y"}); values must be finite.
 CsvColumns read_numeric_csv(const std::string& path, const std::vector<std::string>& header);
 CsvColumns parse_numeric_csv(const std::string& text, const std::string& name,

@@ -1,5 +1,6 @@
 #include "pdilc/io/toml_fields.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -18,7 +19,24 @@ std::string type_name(const TomlValue& v) {
   return os.str();
 }
 
-// toml11's messages span several lines; keep the first meaningful one.
+// toml11's wording of the two mistakes hand-edited files make most, in the words of a user:
+// `value ("kp") already exists.` and `array did not closed by ']'`.
+std::string plain_words(std::string line) {
+  for (const char* what : {"value", "table"}) {
+    const std::string head = std::string(what) + " (\"";
+    const auto end = line.find("\") already exists");
+    if (line.compare(0, head.size(), head) == 0 && end != std::string::npos)
+      return "key \"" + line.substr(head.size(), end - head.size()) +
+             "\" defined twice (a key may appear once in a table)";
+  }
+  const auto p = line.find("did not closed");
+  if (p != std::string::npos) line.replace(p, 14, "is not closed");
+  return line;
+}
+
+// toml11's messages span several lines and start with the name of its parsing function
+// ("toml::parse_array: ", "toml::insert_value: "), which tells a user nothing: keep the first
+// meaningful line without it.
 std::string first_line(const std::string& what) {
   std::istringstream is(what);
   std::string line;
@@ -26,7 +44,18 @@ std::string first_line(const std::string& what) {
     const auto pos = line.find("[error]");
     if (pos != std::string::npos) line = line.substr(pos + 7);
     while (!line.empty() && line.front() == ' ') line.erase(line.begin());
-    if (!line.empty()) return line;
+    if (line.empty()) continue;
+    // "toml::detail::parse_key: ", "toml::parse_array:" and the like.
+    while (line.compare(0, 6, "toml::") == 0) {
+      std::size_t end = 6;
+      while (end < line.size() && (std::isalnum(static_cast<unsigned char>(line[end])) ||
+                                   line[end] == '_' || line[end] == ':'))
+        ++end;
+      if (end < 2 || line.compare(end - 1, 1, ":") != 0) break;
+      line.erase(0, end);
+      while (!line.empty() && line.front() == ' ') line.erase(line.begin());
+    }
+    if (!line.empty()) return plain_words(line);
   }
   return what;
 }
@@ -35,9 +64,10 @@ TomlValue parse_stream(std::istream& is, const std::string& name) {
   try {
     return toml::parse<toml::discard_comments>(is, name);
   } catch (const toml::exception& e) {
-    fail(name, ":", e.location().line(), ": TOML syntax error: ", first_line(e.what()));
+    fail(name, ":", e.location().line(), ": column ", e.location().column(),
+         ": TOML syntax error: ", printable(first_line(e.what())));
   } catch (const std::exception& e) {
-    fail(name, ": cannot parse TOML: ", first_line(e.what()));
+    fail(name, ": cannot parse TOML: ", printable(first_line(e.what())));
   }
 }
 
@@ -61,6 +91,42 @@ void require_toml_text(const std::string& text, const std::string& name) {
   }
 }
 
+// Arrays and inline tables nested deeper than kMaxTomlNesting: toml11 would recurse once a level
+// and overflow the stack. Brackets inside strings and comments do not count; the text is UTF-8
+// and its lines short (checked first), and a string left open ends at its line, as toml11 reads it.
+void require_toml_nesting(const std::string& text, const std::string& name) {
+  std::size_t depth = 0, line = 1, line_start = 0;
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line, line_start = i + 1;
+    } else if (c == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const bool basic = c == '"';
+      if (text.compare(i, 3, std::string(3, c)) == 0) {  // multi-line string: may span lines
+        for (i += 3; i < n && text.compare(i, 3, std::string(3, c)) != 0; ++i) {
+          if (basic && text[i] == '\\') ++i;
+          if (i < n && text[i] == '\n') ++line, line_start = i + 1;
+        }
+        i += 2;
+        while (i + 1 < n && text[i + 1] == c) ++i;  // up to two quotes belong to the string
+      } else {
+        for (++i; i < n && text[i] != c && text[i] != '\n'; ++i)
+          if (basic && text[i] == '\\' && i + 1 < n && text[i + 1] != '\n') ++i;
+        if (i < n && text[i] == '\n') --i;  // counted by the loop
+      }
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxTomlNesting)
+        fail(name, ":", line, ": column ", i - line_start + 1, ": arrays and inline tables nested ",
+             depth, " deep: deeper than the ", kMaxTomlNesting, " levels a TOML document may have");
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
 }  // namespace
 
 TomlValue parse_toml_file(const std::string& path) {
@@ -69,6 +135,7 @@ TomlValue parse_toml_file(const std::string& path) {
 
 TomlValue parse_toml_text(const std::string& text, const std::string& name) {
   require_toml_text(text, name);
+  require_toml_nesting(text, name);
   std::istringstream is(text);
   return parse_stream(is, name);
 }

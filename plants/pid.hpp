@@ -8,6 +8,11 @@
 
 namespace pdilc {
 
+// The largest gain a file may give [input units / µm, and per s or times s]: the paper's are ~3.
+// Beyond it the PID coefficients (Kd / Ts at Ts = 1 µs: 1e18) and the products with an error
+// of up to a km (1e9 µm) stay finite; 1e308 would overflow to inf, far from the line that set it.
+constexpr double kMaxPidGain = 1e12;
+
 struct PidGains {
   double kp = 0.0;  // [input units / µm]
   double ki = 0.0;  // [input units / (µm s)]

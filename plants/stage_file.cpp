@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/number_text.hpp"
 #include "pdilc/base/size_limits.hpp"
 
 namespace pdilc {
@@ -18,6 +19,10 @@ PidGains pid_from(const TomlTable& t) {
   g.kp = t.number_or("kp", 0.0);
   g.ki = t.number_or("ki", 0.0);
   g.kd = t.number_or("kd", 0.0);
+  for (const auto& [key, v] : {std::pair{"kp", g.kp}, {"ki", g.ki}, {"kd", g.kd}})
+    if (!(std::abs(v) <= kMaxPidGain))
+      t.fail_at(key, exact_number(v, key) + ": expected a gain within +-" +
+                         exact_number(kMaxPidGain, "limit"));
   return g;
 }
 

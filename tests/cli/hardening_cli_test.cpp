@@ -124,10 +124,10 @@ TEST_CASE("overflowing gains are refused, naming the input", "[cli][bad-input]")
   const auto y = stage.find("[y.learning]");
   stage.replace(stage.find("kd = 0.0", y), 8, "kd = 1e308");
   test::write_text(dir + "/kd.toml", stage);
-  // Used to exit 0 with a = inf, b = -inf in the JSON.
+  // Used to exit 0 with a = inf, b = -inf in the JSON; then refused without the file's line.
   bad("simulate --stage " + dir + "/kd.toml --controller pdilc --iterations 2 --json",
-      "[y.learning] kp = 0.2, ki = 0.05, kd = 1e+308 with the learning step h = 0.03016 µm (dx) "
-      "gives a = inf, b = -inf (eq. (20)): expected finite learning coefficients");
+      "kd.toml:52: y.learning.kd: 1e+308: expected a gain within +-1e+12");
+  // Gains within the file's limit can still overflow eq. (20)'s coefficients at a small step.
   bad("simulate --controller tdilc --learn-x 0,0,1e306 --iterations 2",
       "--learn-x kp = 0, ki = 0, kd = 1e+306 with the learning step h = 0.001 s (Ts) gives a = "
       "inf");
@@ -135,8 +135,7 @@ TEST_CASE("overflowing gains are refused, naming the input", "[cli][bad-input]")
   fb.replace(fb.find("kd = 1.0"), 8, "kd = 1e308");
   test::write_text(dir + "/fb.toml", fb);
   bad("simulate --stage " + dir + "/fb.toml",
-      "x.feedback (kp = 3, ki = 1, kd = 1e+308) at Ts = 0.001 s gives the PID coefficients Kp + "
-      "Kd/Ts = inf");
+      "fb.toml:22: x.feedback.kd: 1e+308: expected a gain within +-1e+12");
 }
 
 TEST_CASE("the small numbers: evaluations, divergence digits, a diverged run's convergence",
@@ -158,6 +157,8 @@ TEST_CASE("the small numbers: evaluations, divergence digits, a diverged run's c
   CHECK(j["iterations_to_converge"].is_null());
   const std::string m = j["message"];
   CHECK_THAT(m, Contains("axis x: h(1) = -6.877e-05 gives |q(1 - a h(m) - b h(m-1))| = 1.0000207"));
+  // The reason on stderr too, one line (it used to be only inside the JSON).
+  CHECK(d.err == "pdilc: simulate: " + m + "\n");
   CHECK_FALSE(m.find("= 1 > 1") != std::string::npos);
   // A completed run reports its number.
   const auto c = test::run_cli("simulate --controller tdilc --iterations 5 --q forget:0.9 --json");

@@ -100,7 +100,7 @@ TEST_CASE("CSV trajectories: good file and every bad input", "[trajectory][bad-i
                       Catch::Contains(p2 + ":3: column x: \"abc\" is not a number"));
   const std::string p3 = write("nan.csv", "t,x,y\n0,0,0\n0.001,nan,0\n");
   REQUIRE_THROWS_WITH(load_trajectory_csv(p3, 1e-3),
-                      Catch::Contains(p3 + ":3: column x: nan: expected a finite number"));
+                      Catch::Contains(p3 + ":3: column x: \"nan\": expected a finite number"));
   std::string nonuniform = good;
   nonuniform.replace(nonuniform.find("0.005000"), 8, "0.005500");
   const std::string p4 = write("nonuniform.csv", nonuniform);
@@ -119,4 +119,24 @@ TEST_CASE("CSV trajectories: good file and every bad input", "[trajectory][bad-i
   for (int k = 0; k < 20; ++k) still += std::to_string(k * 1e-3) + ",1,2\n";
   const std::string p7 = write("still.csv", still);
   REQUIRE_THROWS_WITH(load_trajectory_csv(p7, 1e-3), Catch::Contains("never moves"));
+}
+
+TEST_CASE("F11: positions that would overflow the loop are refused at their line and column",
+          "[geometry][bad-input]") {
+  const auto text = [](const std::string& x, const std::string& y) {
+    std::string s = "t,x,y\n";
+    for (int k = 0; k < 20; ++k)
+      s += std::to_string(k * 1e-3) + "," + (k == 7 ? x : std::to_string(k)) + "," +
+           (k == 7 ? y : std::to_string(k)) + "\n";
+    return s;
+  };
+  // y = 1e308 used to run and be reported as a divergence; x, y = +-1e308 as a Q filter failure,
+  // neither naming the file.
+  REQUIRE_THROWS_WITH(parse_trajectory_csv(text("7", "1e308"), "big.csv", 1e-3),
+                      "big.csv:9: column y: 1e+308 µm: expected a position within +-1000000000 µm "
+                      "(1 km; positions are in µm)");
+  REQUIRE_THROWS_WITH(parse_trajectory_csv(text("-1e308", "1e308"), "big.csv", 1e-3),
+                      Catch::StartsWith("big.csv:9: column x: -1e+308 µm"));
+  // 1 km is still a trajectory.
+  CHECK(parse_trajectory_csv(text("1e9", "-1e9"), "km.csv", 1e-3).x[7] == 1e9);
 }

@@ -128,6 +128,12 @@ Trajectory parse_trajectory_csv(const std::string& text, const std::string& path
   require_size(static_cast<double>(csv.rows()), kMaxTrialSamples, kBytesPerTrialSample, path,
                "samples");
   require_uniform_time(csv, path, ts_s, 10);
+  for (std::size_t j = 1; j < 3; ++j)
+    for (std::size_t i = 0; i < csv.rows(); ++i)
+      if (!(std::abs(csv.columns[j][i]) <= kMaxPositionUm))
+        fail(path, ":", csv.lines[i], ": column ", csv.names[j], ": ", csv.columns[j][i],
+             " µm: expected a position within +-", kMaxPositionUm,
+             " µm (1 km; positions are in µm)");
   Trajectory tr;
   tr.name = path;
   tr.ts_s = ts_s;

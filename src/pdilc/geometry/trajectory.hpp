@@ -56,7 +56,13 @@ Trajectory make_parabola(double ts_s, const ParabolaSpec& spec = default_parabol
 Trajectory make_graph_trajectory(const std::string& name, std::shared_ptr<const GraphShape> shape,
                                  const MotionProfile& motion, double ts_s);
 
-// Reads "t,x,y" (s, µm, µm), uniform at ts_s, at least 10 rows; errors name file and line.
+// The largest position a trajectory may hold [µm]: 1 km, beyond the travel of any stage. The
+// loop's errors, their squares summed over a trial and the learning updates must stay finite:
+// at 1e308 µm they overflow (reported as a divergence, or a Q filter's failure, with no line).
+constexpr double kMaxPositionUm = 1e9;
+
+// Reads "t,x,y" (s, µm, µm), uniform at ts_s, at least 10 rows, every |x|, |y| <= kMaxPositionUm;
+// errors name file, line and column.
 Trajectory load_trajectory_csv(const std::string& path, double ts_s);
 // The same from the file's text; `path` names it in messages.
 Trajectory parse_trajectory_csv(const std::string& text, const std::string& path, double ts_s);

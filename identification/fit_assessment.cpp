@@ -110,11 +110,18 @@ FitReport assess_fit(const IoLog& log, const AssessmentContext& ctx, const Order
   const std::string problem = stability_problem(r.poles, T);
   r.stable = r.model.is_stable() && problem.empty();
   const bool moved = fit.moved() || of.start_was_fit;
+  // Not moving has two causes. The start can already be the optimum: on a noise-free log the
+  // linear (ARX) start fits the data exactly, the residual is rounding (RMS below 1e-9 of the
+  // output's span) and Levenberg-Marquardt has nothing left to do. Otherwise the cost is flat
+  // there: the data do not excite the parameters (a zero gradient with a residual left).
+  const double span = log_facts(log).output_span;
+  const bool exact_fit =
+      std::isfinite(r.sse) && span > 0.0 && std::sqrt(r.sse / std::max(1, N)) <= 1e-9 * span;
 
   if (!std::isfinite(fit.sse)) {
     r.status = FitStatus::kNotConverged;
     r.message = fit.ceres_message;
-  } else if (!moved) {
+  } else if (!moved && !exact_fit) {
     r.status = FitStatus::kNotConverged;
     r.message =
         "the parameters did not move from their start (winning start: " + of.origin +
@@ -126,6 +133,9 @@ FitReport assess_fit(const IoLog& log, const AssessmentContext& ctx, const Order
   } else if (fit.converged) {
     r.status = FitStatus::kConverged;
     r.message = "converged";
+  } else if (exact_fit) {
+    r.status = FitStatus::kConverged;
+    r.message = "converged: the model fits the log exactly (a noise-free log)";
   } else if (fit.iteration_limit) {
     r.status = FitStatus::kIterationLimit;
     r.message = "stopped at the iteration limit";

@@ -9,8 +9,11 @@
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/number_text.hpp"
+#include "pdilc/base/size_limits.hpp"
 #include "pdilc/base/text_format.hpp"
+#include "pdilc/base/utf8.hpp"
 #include "pdilc/identification/io_log.hpp"
+#include "pdilc/io/csv.hpp"
 #include "pdilc/io/delimited_text.hpp"
 
 namespace pdilc::ident {
@@ -59,10 +62,12 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
       header = split_cells(t, delim, /*unquote=*/true);
       header_line = lineno;
       std::string found;
-      for (size_t j = 0; j < header.size(); ++j) found += (j ? ", \"" : "\"") + header[j] + "\"";
-      const std::string context = "header \"" + t + "\" (" + std::to_string(header.size()) +
-                                  " columns " + found + ", delimiter " + delimiter_name(delim) +
-                                  " detected)";
+      for (size_t j = 0; j < header.size() && j < 8; ++j)
+        found += (j ? ", " : "") + quote_cell(header[j]);
+      if (header.size() > 8) found += ", ...";
+      const std::string context = "header " + quote_cell(t, 80) + " (" +
+                                  std::to_string(header.size()) + " columns " + found +
+                                  ", delimiter " + delimiter_name(delim) + " detected)";
       for (size_t r = 0; r < 3; ++r) {
         const std::string& w = wanted[r];
         size_t idx = header.size();
@@ -78,7 +83,8 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
           for (size_t j = 0; j < header.size() && idx == header.size(); ++j)
             if (lower(header[j]) == lower(w)) idx = j;
           if (idx == header.size())
-            fail(path, ":", lineno, ": ", context, " has no column \"", w, "\" for ", roles[r],
+            fail(path, ":", lineno, ": ", context, " has no column ", quote_cell(w), " for ",
+                 roles[r],
                  ": expected columns t, u, y, or pick them with --columns T,U,Y (names or "
                  "1-based indexes)");
         }
@@ -86,6 +92,12 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
       }
       continue;
     }
+    // Counted while reading: a log of millions of rows is refused at the first row beyond the
+    // limit, not after all of them are read.
+    if (log.size() >= kMaxLogSamples)
+      fail(path, ":", lineno, ": sample ", log.size() + 1, ": more than the ", kMaxLogSamples,
+           " samples a log may have (the fit's time grows with the samples: identify a part of "
+           "the log, or a log sampled more slowly)");
     const auto cells = split_cells(t, delim, /*unquote=*/true);
     if (cells.size() != header.size())
       fail(path, ":", lineno, ": ", cells.size(), " fields: expected ", header.size(),
@@ -96,15 +108,10 @@ IoLog read_io_log(const std::string& path, std::optional<double> expected_ts_s,
       if (delim != ',' && cell.find(',') != std::string::npos &&
           cell.find('.') == std::string::npos)
         std::replace(cell.begin(), cell.end(), ',', '.');
-      const std::string col =
-          header[pick[r]] == roles[r] ? roles[r] : roles[r] + " (\"" + header[pick[r]] + "\")";
-      const auto number = number_from_text(cell);
-      if (!number)
-        fail(path, ":", lineno, ": column ", col, ": \"", cells[pick[r]], "\" is not a number");
-      const double v = *number;
-      if (!std::isfinite(v))
-        fail(path, ":", lineno, ": column ", col, ": ", cells[pick[r]],
-             ": expected a finite number");
+      const std::string col = header[pick[r]] == roles[r]
+                                  ? roles[r]
+                                  : roles[r] + " (" + quote_cell(header[pick[r]]) + ")";
+      const double v = csv_number(cell, path + ":" + std::to_string(lineno) + ": column " + col);
       dest[r]->push_back(v);
     }
     log.lines.push_back(lineno);

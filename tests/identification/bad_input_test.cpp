@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
@@ -73,7 +74,7 @@ TEST_CASE("NaN and non-uniform time are refused with file and line",
   const std::string p1 = temp_path("nan.csv");
   write_file_atomic(p1, csv_text(nan_rows));
   REQUIRE_THROWS_WITH(read_io_log(p1),
-                      Contains(p1 + ":42: column y: nan: expected a finite number"));
+                      Contains(p1 + ":42: column y: \"nan\": expected a finite number"));
 
   auto gap_rows = rows;
   gap_rows[60] = "0.0605,1,0.5";
@@ -201,4 +202,21 @@ TEST_CASE("an undamped or unstable result says so with its poles", "[identificat
   CHECK(r.status == FitStatus::kUnstable);
   CHECK_THAT(r.message, Contains("undamped as far as the log can tell"));
   CHECK_THAT(r.message, Contains("+40"));
+}
+
+TEST_CASE("F2: a log longer than the sample limit is refused at the first row beyond it",
+          "[identification][bad-input]") {
+  // 3 M rows: read to the end, then identified, they printed nothing for minutes.
+  const std::string p = temp_path("long.csv");
+  {
+    std::string text = "t,u,y\n";
+    text.reserve(6 + 6 * 3'000'000);
+    for (int k = 0; k < 3'000'000; ++k) text += "0,0,0\n";
+    std::ofstream(p) << text;
+  }
+  REQUIRE_THROWS_WITH(read_io_log(p),
+                      p + ":2000002: sample 2000001: more than the 2000000 samples a log may have "
+                          "(the fit's time grows with the samples: identify a part of the log, "
+                          "or a log sampled more slowly)");
+  std::filesystem::remove(p);
 }

@@ -171,7 +171,7 @@ TEST_CASE("identify refuses bad input and writes no file for an unusable fit",
   write_file_atomic(bad, "t,u,y\n0,0,0\n0.001,1,nan\n");
   r = run_cli("identify " + bad);
   CHECK(r.status == 1);
-  CHECK_THAT(r.err, Contains("pdilc: " + bad + ":3: column y: nan: expected a finite number"));
+  CHECK_THAT(r.err, Contains("pdilc: " + bad + ":3: column y: \"nan\": expected a finite number"));
 
   r = run_cli("identify " + bundled_log_file("y") + " --delay soon");
   CHECK(r.status == 1);

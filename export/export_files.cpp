@@ -20,6 +20,7 @@
 #include "pdilc/export/linuxcnc_names.hpp"
 #include "pdilc/export/linuxcnc_sim.hpp"
 #include "pdilc/export/tuned_trial.hpp"
+#include "pdilc/sim/axis_simulator.hpp"
 
 namespace fs = std::filesystem;
 
@@ -219,6 +220,11 @@ ExportReport export_tuned_config(const std::string& config_path, ExportOptions o
   if (o.name.empty()) o.name = default_export_name(config_path);
   o.validate();  // option errors before reading the config
   const TunedConfig config = load_tuned_config(config_path);
+  // The check `simulate --config` makes: a controller whose loop is unstable is not exported
+  // (ts_s = 1.0 for 1e-3, a units mistake, leaves every field valid but the loop unstable).
+  for (int a = 0; a < 2; ++a)
+    require_stable_loop(config.stage.axis(a), config.stage.ts_s,
+                        config_path + ": " + Stage::axis_name(a));
   ExportReport r;
   const auto files = render_export(config, fs::path(config_path).filename().string(), o, &r.notes);
   r.config_path = config_path;

@@ -235,3 +235,29 @@ TEST_CASE("export refuses what LinuxCNC cannot run, in one line each", "[export]
     CHECK(render_export(c, "long.toml", o).size() == 2);
   }
 }
+
+TEST_CASE("F7: export refuses a config whose loop is unstable, as simulate --config does",
+          "[export][bad-input]") {
+  const std::string dir = test::export_scratch("bad_unstable");
+  std::string t =
+      tuned_config_to_toml(test::learned_config(ControllerKind::tdilc, Architecture::parallel));
+  // ts_s = 1.0 for 0.001 s, a units mistake: every field is valid, the loop is unstable. It used
+  // to be exported with exit status 0.
+  std::size_t edits = 0;
+  for (auto p = t.find("ts_s = 0.001"); p != std::string::npos; p = t.find("ts_s = 0.001", p))
+    t.replace(p, 12, "ts_s = 1.0"), ++edits;
+  REQUIRE(edits >= 1);
+  const std::string path = dir + "/units.toml";
+  test::write_text(path, t);
+  const auto r = test::run_cli("export " + q(path) + " --out " + q(dir + "/out"));
+  INFO(r.err);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Catch::StartsWith("pdilc: " + path + ": x: feedback PID (kp = ") &&
+                        Contains("unstable closed loop") &&
+                        Contains(": choose other feedback gains\n"));
+  CHECK(r.err.find('\n') == r.err.size() - 1);
+  CHECK(!fs::exists(dir + "/out"));
+  const auto s = test::run_cli("simulate --config " + q(path) + " --iterations 1");
+  CHECK(s.status == 1);
+  CHECK_THAT(s.err, Contains("x: feedback PID (kp = ") && Contains("unstable closed loop"));
+}

@@ -24,7 +24,18 @@ AxisModel linear_part(AxisModel a) {
   a.friction = Friction{};
   return a;
 }
+
+void require_stable(const AxisLoop& loop, const PidGains& g, const std::string& name) {
+  const auto stab = check_stability(loop);
+  require(stab.stable, name, ": feedback PID (kp = ", g.kp, ", ki = ", g.ki, ", kd = ", g.kd,
+          ") gives an ", stab.summary(), ": choose other feedback gains");
+}
 }  // namespace
+
+void require_stable_loop(const AxisModel& axis, double ts_s, const std::string& name) {
+  axis.validate(name);
+  require_stable(AxisLoop::from_axis(linear_part(axis), ts_s, name), axis.feedback, name);
+}
 
 AxisSimulator::AxisSimulator(const AxisModel& axis, double ts_s, Integrator integrator,
                              const std::string& name, const CvodeOptions& cvode)
@@ -36,19 +47,14 @@ AxisSimulator::AxisSimulator(const AxisModel& axis, double ts_s, Integrator inte
     cvode.validate();
     loop_ = AxisLoop::from_axis(linear_part(axis), ts_s, name);
   }
-  const auto stab = check_stability(loop_);
-  require(stab.stable, name, ": feedback PID (kp = ", axis.feedback.kp, ", ki = ", axis.feedback.ki,
-          ", kd = ", axis.feedback.kd, ") gives an ", stab.summary(),
-          ": choose other feedback gains");
+  require_stable(loop_, axis.feedback, name);
 }
 
 AxisSimulator AxisSimulator::with_feedback(const PidGains& g) const {
   AxisSimulator s = *this;
   s.axis_.feedback = g;
   s.loop_ = loop_.with_pid(g);
-  const auto stab = check_stability(s.loop_);
-  require(stab.stable, name_, ": feedback PID (kp = ", g.kp, ", ki = ", g.ki, ", kd = ", g.kd,
-          ") gives an ", stab.summary(), ": choose other feedback gains");
+  require_stable(s.loop_, g, name_);
   return s;
 }
 

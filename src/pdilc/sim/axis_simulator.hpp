@@ -15,6 +15,12 @@ enum class Integrator { exact, cvode };
 Integrator parse_integrator(const std::string& name);  // "exact" | "cvode"
 const char* to_string(Integrator i);
 
+// The stability check of every simulation, for callers that do not simulate (export): throws
+// pdilc::Error "NAME: feedback PID (kp = ..., ki = ..., kd = ...) gives an unstable closed loop:
+// ...: choose other feedback gains" unless the (linearised) closed loop of `axis` at `ts_s` is
+// stable. AxisSimulator's constructor runs the same check.
+void require_stable_loop(const AxisModel& axis, double ts_s, const std::string& name);
+
 class AxisSimulator {
  public:
   // Throws pdilc::Error if the axis is invalid, if the exact path is asked for a nonlinear

@@ -8,6 +8,7 @@
 #include "pdilc/analysis/convergence.hpp"
 #include "pdilc/analysis/sensitivity.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/size_limits.hpp"
 #include "pdilc/learning/learning_limit.hpp"
 
 namespace pdilc {
@@ -41,7 +42,7 @@ void TuneSettings::validate() const {
   require(max_evals >= 1, "--max-evals ", max_evals, ": expected >= 1");
   require(std::isfinite(max_time_s) && max_time_s > 0.0, "--max-time ", max_time_s,
           ": expected > 0 [s]");
-  require(threads >= 1 && threads <= 64, "--threads ", threads, ": expected 1..64");
+  require_thread_count(threads);
   require(u_max == "auto" || u_max == "none" || std::strtod(u_max.c_str(), nullptr) > 0.0,
           "--u-max ", u_max, ": expected auto, none or a bound > 0 [input units]");
   require(std::isfinite(u_auto_factor) && u_auto_factor > 0.0, "--u-auto-factor ", u_auto_factor,

@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "pdilc/base/output_directory.hpp"
+#include "pdilc/base/size_limits.hpp"
 #include "pdilc/plants/stage_file.hpp"
 #include "pdilc/report/reproduce.hpp"
 
@@ -30,6 +31,7 @@ void add_reproduce_command(CLI::App& app) {
   sub->add_flag("--no-figures", o->no_figures, "tables only");
   sub->add_flag("--json", o->json, "print a JSON document on stdout");
   on_run(sub, [o]() {
+    require_thread_count(o->threads);  // as every subcommand's --threads
     // The report directory's staging directory first: a bad --out fails before the run.
     std::optional<OutputDirectory> out;
     if (!o->no_figures) out.emplace(o->out);

@@ -7,6 +7,7 @@
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/output_directory.hpp"
 #include "pdilc/base/text_format.hpp"
+#include "pdilc/base/utf8.hpp"
 #include "pdilc/io/csv.hpp"
 #include "pdilc/io/json_util.hpp"
 #include "pdilc/learning/learning_run.hpp"
@@ -76,6 +77,9 @@ void add_simulate_command(CLI::App& app) {
       j["integrator"] = o->scenario.integrator;
       require_finite_json(j);
       std::cout << j.dump(2) << "\n";
+      // stdout is a JSON document for a program; a person (or a log) reads stderr.
+      if (run.status != RunStatus::completed)
+        std::cerr << "pdilc: simulate: " << printable(run.message) << "\n";
     } else {
       std::cout << "stage " << stage.name << " (" << stage.description << "), integrator "
                 << o->scenario.integrator << "\ntrajectory " << tr.name << ": " << tr.description

@@ -1,6 +1,7 @@
 #include "demo.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -27,9 +28,27 @@ std::string poly(const std::vector<double>& c) {
   return os.str() + "]";
 }
 
+// A time budget typed on the command line [s]: finite and positive.
+void require_seconds(double s, const char* option) {
+  require(std::isfinite(s) && s > 0.0, option, " ", s, ": expected a time budget > 0 [s]");
+}
+
 }  // namespace
 
+void DemoOptions::validate() const {
+  constexpr int kMax = LearningSettings::kMaxIterations;
+  require(iterations >= 1 && iterations <= kMax, "--iterations ", iterations, ": expected 1..",
+          kMax, " learning iterations");
+  require(tune_iterations >= 1 && tune_iterations <= kMax, "demo: tune iterations ",
+          tune_iterations, ": expected 1..", kMax);
+  require(tune_max_evals >= 1, "--tune-max-evals ", tune_max_evals, ": expected >= 1");
+  require_seconds(tune_max_time_s, "--tune-max-time");
+  require(compare_max_evals >= 1, "--compare-max-evals ", compare_max_evals, ": expected >= 1");
+  require_seconds(compare_max_time_s, "--compare-max-time");
+}
+
 int run_demo(const std::string& out_dir, std::ostream& out, const DemoOptions& opt) {
+  opt.validate();  // before the report directory and any work
   const auto t0 = std::chrono::steady_clock::now();
   OutputDirectory report(out_dir);  // the whole report, or nothing
   const std::string& dir = report.staging();

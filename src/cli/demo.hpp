@@ -16,6 +16,10 @@ struct DemoOptions {
   // time a cap).
   long compare_max_evals = 300;
   double compare_max_time_s = 15.0;
+
+  // Throws pdilc::Error naming demo's own option (--iterations, --tune-max-evals, ...) for a
+  // value the steps would refuse later: run_demo checks them all before any work.
+  void validate() const;
 };
 
 // Prints the tables to `out` and writes the report folder `dir`. Returns the exit code.

@@ -5,6 +5,7 @@
 #include "checked_stdout.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
+#include "parse_error.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/utf8.hpp"
 #include "pdilc/base/version.hpp"
@@ -65,8 +66,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    status = app.exit(e);
-    return stdout_ok() ? status : std::max(status, 1);
+    // --help and --version end the parse with exit code 0: CLI11 prints them.
+    if (e.get_exit_code() == 0) {
+      status = app.exit(e);
+      return stdout_ok() ? status : std::max(status, 1);
+    }
+    std::cerr << "pdilc: " << parse_error_message(app, e, argc, argv) << "\n";
+    return 1;  // nothing was written to stdout
   }
   if (!g_selected) return 2;
   try {

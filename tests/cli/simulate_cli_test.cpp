@@ -90,7 +90,7 @@ TEST_CASE("simulate refuses bad input with one line naming file, line and field"
   bad("simulate --stage " + dir + "/missing.toml", "missing.toml: cannot open file");
   test::write_text(dir + "/bad.csv", "t,x,y\n0,0,0\n0.001,nan,0\n");
   bad("simulate --trajectory " + dir + "/bad.csv",
-      "bad.csv:3: column x: nan: expected a finite number");
+      "bad.csv:3: column x: \"nan\": expected a finite number");
   bad("simulate --controller tdilc --iterations 0", "--iterations 0: expected at least 1");
   bad("simulate --controller pdilc --dx -1", "--dx -1: expected a position sampling distance > 0");
   bad("simulate --controller tdilc --q lowpass:2:700", "Nyquist");

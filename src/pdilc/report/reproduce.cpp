@@ -8,6 +8,7 @@
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/output_directory.hpp"
 #include "pdilc/base/parallel_for.hpp"
+#include "pdilc/base/size_limits.hpp"
 #include "pdilc/base/text_format.hpp"
 #include "pdilc/io/gnuplot.hpp"
 #include "pdilc/io/json_util.hpp"
@@ -39,6 +40,7 @@ const ControllerOutcome& ScenarioOutcome::by_name(const std::string& c) const {
 }
 
 ReproduceResult run_reproduce(const Stage& stage, const ReproduceSettings& rs) {
+  require_thread_count(rs.threads);
   const auto t0 = std::chrono::steady_clock::now();
   ReproduceResult result;
   result.settings = rs;

@@ -94,7 +94,8 @@ TEST_CASE("F3: command-line parse errors are one line, exit status 1, naming the
   // A long or hostile argument stays short and on one line.
   const auto r = bad("simulate --iterations " + std::string(5000, '7'), "--iterations \"777");
   CHECK(r.err.size() < 200);
-  bad("simulate --q-order \"$(printf 'x\\033[2J')\"", "\\x1B[2J");
+  bad("tune --q-order \"$(printf 'x\\033[2J')\" --no-report",
+      "--q-order \"x\\x1B[2J\": expected an integer (INT)");
   // --help and --version still print and succeed.
   for (const char* ok : {"--help", "simulate --help", "--version"}) {
     const auto h = test::run_cli(ok);
@@ -132,10 +133,19 @@ TEST_CASE("F9: a FIFO without a writer is refused at once, standard input is rea
   const std::string dir = test::scratch_dir("f9_fifo");
   const std::string fifo = dir + "/p.csv";
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-  // Used to block forever; `timeout` turns a hang into a failure (status 124).
-  bad("simulate --trajectory " + fifo, "p.csv: is a FIFO (named pipe): expected a regular file");
-  bad("simulate --stage " + fifo, "p.csv: is a FIFO (named pipe)");
-  bad("identify " + fifo, "p.csv: is a FIFO (named pipe)");
+  // Used to block forever: `timeout` ends a hang with status 124, which fails the check.
+  for (const std::string& args :
+       {"simulate --trajectory " + fifo, "simulate --stage " + fifo, "identify " + fifo}) {
+    const std::string err = dir + "/err.txt";
+    const int raw = std::system(
+        ("timeout 20 " + std::string(PDILC_CLI_PATH) + " " + args + " 2>" + err).c_str());
+    INFO(args);
+    CHECK(WIFEXITED(raw));
+    CHECK(WEXITSTATUS(raw) == 1);
+    CHECK(test::slurp(err) == "pdilc: " + fifo +
+                                  ": is a FIFO (named pipe): expected a regular file (or - for "
+                                  "standard input)\n");
+  }
   test::write_text(dir + "/t.csv", trajectory_with("1.5"));
   const auto r = test::run_cli("simulate --trajectory - --iterations 1 < " + dir + "/t.csv");
   INFO(r.err);

@@ -153,10 +153,10 @@ TEST_CASE("export refuses bad options, naming the option", "[export][bad]") {
   CHECK_THROWS_WITH(parse_export_formats("json,pdf"), Contains("--format \"pdf\""));
   CHECK(parse_export_formats("c,json,c").size() == 2);
   CHECK(parse_export_formats("all").size() == 4);
-  // Without --out, CLI11 itself refuses (exit status 106 is its RequiredError).
+  // Without --out, CLI11 itself refuses, reported as any bad input.
   const auto r = test::run_cli("export " + q(cfg));
-  CHECK(r.status != 0);
-  CHECK_THAT(r.err, Contains("--out is required"));
+  CHECK(r.status == 1);
+  CHECK(r.err == "pdilc: --out is required (see pdilc export --help)\n");
 }
 
 TEST_CASE("export to a directory that cannot be written leaves no file behind", "[export][bad]") {
@@ -259,5 +259,5 @@ TEST_CASE("F7: export refuses a config whose loop is unstable, as simulate --con
   CHECK(!fs::exists(dir + "/out"));
   const auto s = test::run_cli("simulate --config " + q(path) + " --iterations 1");
   CHECK(s.status == 1);
-  CHECK_THAT(s.err, Contains("x: feedback PID (kp = ") && Contains("unstable closed loop"));
+  CHECK_THAT(s.err, Contains(": feedback PID (kp = 3") && Contains("unstable closed loop"));
 }

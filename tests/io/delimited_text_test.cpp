@@ -68,7 +68,7 @@ TEST_CASE("a trajectory CSV with a byte-order mark and CRLF lines reads like a c
   CHECK_THROWS_WITH(parse_numeric_csv("t,x,y\n0,1,2,\n", "bad.csv", {"t", "x", "y"}),
                     Contains("bad.csv:2: 4 fields: expected 3 (t,x,y)"));
   CHECK_THROWS_WITH(parse_numeric_csv("t,x,y\n0,1e999,2\n", "bad.csv", {"t", "x", "y"}),
-                    Contains("bad.csv:2: column x: 1e999: expected a finite number"));
+                    Contains("bad.csv:2: column x: \"1e999\": expected a finite number"));
   CHECK_THROWS_WITH(parse_numeric_csv("t,x,y\n0,1 2,2\n", "bad.csv", {"t", "x", "y"}),
                     Contains("bad.csv:2: column x: \"1 2\" is not a number"));
 }

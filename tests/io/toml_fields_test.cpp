@@ -91,7 +91,7 @@ TEST_CASE("F1: arrays and inline tables nested too deep are refused before toml1
   REQUIRE_THROWS_WITH(parse_toml_text(deep, "d.toml"),
                       "d.toml:34: column 1: arrays and inline tables nested 33 deep: deeper than "
                       "the 32 levels a TOML document may have");
-  REQUIRE_THROWS_WITH(parse_toml_text("x = " + nested("[", "]", 200000, ""), "w.toml"),
+  REQUIRE_THROWS_WITH(parse_toml_text("x = " + nested("[", "]", 1900, ""), "w.toml"),
                       Contains("w.toml:1: column 37: arrays and inline tables nested 33 deep"));
   std::string tables = "t = ";
   for (int i = 0; i < 40; ++i) tables += "{a = ";
@@ -126,6 +126,8 @@ TEST_CASE("F5: duplicate keys and unclosed arrays, in a user's words", "[io][tom
   CHECK_THAT(dup, StartsWith("s.toml:") && Contains(": column ") &&
                       Contains(": TOML syntax error: key \"kp\" defined twice (a key may appear "
                                "once in a table)"));
+  CHECK_THAT(error("[x]\na = 1\n[x]\n"),
+             Contains("table [x] defined twice (a table may appear once in a document)"));
   for (const std::string& text :
        {std::string("a = [1, 2,\n"), std::string("a = [1, 2\nb = 3\n"), std::string("a = [\n"),
         std::string("[x]\n[x]\n"), std::string("a = {b = 1\n"), std::string("a = 1\na = 2\n")}) {

@@ -26,8 +26,9 @@ std::string plain_words(std::string line) {
     const std::string head = std::string(what) + " (\"";
     const auto end = line.find("\") already exists");
     if (line.compare(0, head.size(), head) == 0 && end != std::string::npos)
-      return "key \"" + line.substr(head.size(), end - head.size()) +
-             "\" defined twice (a key may appear once in a table)";
+      return (what[0] == 'v' ? "key \"" : "table [") + line.substr(head.size(), end - head.size()) +
+             (what[0] == 'v' ? "\" defined twice (a key may appear once in a table)"
+                             : "] defined twice (a table may appear once in a document)");
   }
   const auto p = line.find("did not closed");
   if (p != std::string::npos) line.replace(p, 14, "is not closed");

@@ -1,7 +1,5 @@
 #include "parse_error.hpp"
 
-#include <cstring>
-
 #include "pdilc/base/utf8.hpp"
 
 namespace pdilc::cli {
@@ -53,7 +51,7 @@ std::string parse_error_message(const CLI::App& app, const CLI::ParseError& e, i
   const std::string help =
       " (see pdilc" + (sub ? " " + sub->get_name() : std::string()) + " --help)";
   std::string what = e.what();
-  // Nothing but options before it, or a first word that names no subcommand.
+  // A first word that names no subcommand: CLI11 says only "A subcommand is required".
   const std::string first = argc > 1 ? argv[1] : "";
   const bool known =
       !app.get_subcommands([&](const CLI::App* s) { return s->check_name(first); }).empty();

@@ -91,8 +91,9 @@ TEST_CASE("stage file errors name the file, the line and the field", "[stage][ba
                         Catch::Contains("/nonexistent/stage.toml: cannot open file"));
   }
   SECTION("TOML syntax error") {
-    REQUIRE_THROWS_WITH(parse_stage_toml("ts_s = 0.001\n[x\n", "s.toml"),
-                        Catch::Contains("s.toml:2: TOML syntax error"));
+    REQUIRE_THROWS_WITH(
+        parse_stage_toml("ts_s = 0.001\n[x\n", "s.toml"),
+        Catch::Contains("s.toml:2: column ") && Catch::Contains(": TOML syntax error"));
   }
   SECTION("nonsense values") {
     REQUIRE_THROWS_WITH(

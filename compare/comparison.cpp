@@ -163,7 +163,11 @@ LearnerResult compare_learner(const CompareRequest& req, const Trajectory& traje
   fc.limit = o.tuned_limit.learned;
   if (kind == ControllerKind::pdilc && fc.setup.nominal_speed_um_s > 0.0) {
     r.cell_um = fc.setup.grid.dx;
-    r.cell_samples = fc.setup.grid.dx / (fc.setup.nominal_speed_um_s * req.stage.ts_s);
+    r.cell_samples = fc.setup.grid.sample_grid()
+                         ? 1.0
+                         : fc.setup.grid.dx / (fc.setup.nominal_speed_um_s * req.stage.ts_s);
+    r.ends = fc.setup.ends;
+    r.index = fc.setup.index;
   }
   for (const Condition& c : conditions)
     r.conditions.push_back(evaluate_condition(fc, trajectory, c, req.relearn_iterations));

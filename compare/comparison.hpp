@@ -32,13 +32,13 @@ struct CompareRequest {
 struct LearnerResult {
   ControllerKind learner = ControllerKind::tdilc;
   // Set for PDILC's end-treatment variant: the tuned PDILC's gains with the other treatment of
-  // the rests (the tuner's is `pinned`; the variant learns them in time, a hybrid table).
+  // the rests (the tuner's default learns them in time, a hybrid table; the variant pins them).
   std::optional<PdilcEnds> ends_variant;
   // Set for a time-indexed learner's played variant (TDILC, CCILC): the same tuned table,
   // played by sample index under the feed overrides (the learner's own row resamples it with
   // the override); without an override the two are the same table, and its results are copied.
   std::optional<TimeTablePlay> play_variant;
-  // "tdilc", ..., "pdilc-ends-time", "tdilc-played" for the variants
+  // "tdilc", ..., "pdilc-ends-pinned", "tdilc-played" for the variants
   std::string name() const;
   bool is_variant() const { return ends_variant.has_value() || play_variant.has_value(); }
   bool tuned = false;
@@ -49,7 +49,10 @@ struct LearnerResult {
   bool limit_reached = false;
   bool certified_monotonic = false;
   // PDILC: its position cell Δx [µm] and the samples the master takes to cross it at cruise.
+  // (The sample grid: the mean node spacing, one sample.)
   double cell_um = 0.0, cell_samples = 0.0;
+  PdilcEnds ends = PdilcEnds::time;  // PDILC: its rests and its slave's lookup
+  PdilcIndex index = PdilcIndex::commanded;
   double tune_seconds = 0.0;
   std::vector<ConditionResult> conditions;  // in the request's order
   const ConditionResult* find(const std::string& label) const;

@@ -194,9 +194,11 @@ std::string claim_verdict(const CompareOutcome& o) {
   if (pn && pn->evaluated && tn && tn->evaluated) {
     const double motion = pn->frozen.rms_contour * std::sqrt(std::max(0.0, 1.0 - pn->rest_share));
     os << percent(pn->rest_share) << " of PDILC's squared contour error (" << pn->condition
-       << ", frozen) lies in the rests before and after the motion, where the master stands "
-          "still and a position-indexed table cannot act (its end cells hold the rests, the "
-          "end nodes are pinned). ";
+       << ", frozen) lies in the rests before and after the motion, where the master stands still"
+       << (pd->ends == PdilcEnds::pinned
+               ? " and a pinned position table cannot act (its end cells hold the rests, the end "
+                 "nodes are pinned). "
+               : " (its hybrid table learns them in time). ");
     if (motion <= tn->frozen.rms_contour)
       os << "Without them PDILC's contour RMS would be " << um(motion) << ", not above TDILC's "
          << um(tn->frozen.rms_contour)
@@ -210,8 +212,10 @@ std::string claim_verdict(const CompareOutcome& o) {
                  ? "PDILC's position cell (" + format_number("%.4g", pd->cell_um) + " µm) spans " +
                        format_number("%.2g", pd->cell_samples) +
                        " sample at cruise speed, so the grid's resolution is not the cause; "
-                       "its slave learns at the measured master position, and its tuned gains "
-                       "are those its convergence constraints allow."
+                       "its slave learns at the " +
+                       std::string(pd->index == PdilcIndex::measured ? "measured" : "commanded") +
+                       " master position, and its tuned gains are those its convergence "
+                       "constraints allow."
                  : "PDILC's position cell (" + format_number("%.4g", pd->cell_um) + " µm) spans " +
                        format_number("%.3g", pd->cell_samples) +
                        " samples at cruise speed: its table is constant over them, a "

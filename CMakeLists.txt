@@ -29,6 +29,7 @@ find_package(Threads REQUIRED)
 # a one-entry tree build/include/LAYER/pdilc/LAYER -> the layer's folder, so including a header
 # of a layer above (a back-edge) fails to compile, and a symbol of one fails to link.
 # docs/architecture.md draws the same graph.
+include(cmake/PdilcPrecompiledHeaders.cmake)
 include(cmake/PdilcLayer.cmake)
 
 pdilc_layer(base           src/pdilc/base     PUBLIC Threads::Threads)
@@ -74,6 +75,7 @@ file(GLOB PDILC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(pdilc ${PDILC_CLI_SOURCES})
 target_compile_options(pdilc PRIVATE -Wall -Wextra)
 target_link_libraries(pdilc PRIVATE pdilc::pdilc CLI11::CLI11)
+pdilc_use_pch(pdilc)
 
 # ---------------------------------------------------------------------------------------------
 # Installation: `cmake --install build [--prefix P]` puts the libraries, headers, the `pdilc`
@@ -121,6 +123,7 @@ if(PDILC_BUILD_TESTS)
   target_compile_options(pdilc_tests PRIVATE -Wall -Wextra)
   target_include_directories(pdilc_tests PRIVATE ${CMAKE_SOURCE_DIR})
   target_link_libraries(pdilc_tests PRIVATE pdilc::pdilc pdilc_catch_main)
+  pdilc_use_test_pch(pdilc_tests)
   target_compile_definitions(pdilc_tests PRIVATE
     PDILC_CLI_PATH="$<TARGET_FILE:pdilc>" PDILC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     PDILC_PROJECT_VERSION="${PROJECT_VERSION}" PDILC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -135,6 +138,7 @@ foreach(example ${PDILC_EXAMPLES})
   add_executable(example_${name} ${example})
   target_compile_options(example_${name} PRIVATE -Wall -Wextra)
   target_link_libraries(example_${name} PRIVATE pdilc::pdilc)
+  pdilc_use_pch(example_${name})
   if(PDILC_BUILD_TESTS)
     add_dependencies(pdilc_tests example_${name})
   endif()
@@ -148,6 +152,7 @@ if(PDILC_BUILD_BENCH)
     add_executable(${name} ${bench})
     target_compile_options(${name} PRIVATE -Wall -Wextra)
     target_link_libraries(${name} PRIVATE pdilc::pdilc benchmark::benchmark)
+    pdilc_use_pch(${name})
   endforeach()
 endif()
 

@@ -1,5 +1,6 @@
 #include "pdilc/compare/compare_report.hpp"
 
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "pdilc/base/atomic_file.hpp"

@@ -2,7 +2,7 @@
 // The report of `pdilc compare`: its table (markdown), JSON document and report directory
 // (report.md with the table, the verdict and a figure of the contour RMS per condition and
 // learner), written whole or not at all.
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "pdilc/compare/comparison.hpp"

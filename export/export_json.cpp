@@ -1,6 +1,7 @@
 #include "pdilc/export/export_json.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/number_text.hpp"

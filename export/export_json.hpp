@@ -3,7 +3,7 @@
 // schema_version 1; every field, its type and unit: docs/export.md). Keys keep a fixed,
 // readable order; every number is finite and written as the shortest decimal that reads back
 // as the same double.
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "pdilc/export/exported_controller.hpp"

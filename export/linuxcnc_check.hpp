@@ -11,7 +11,7 @@
 // passes at max_rel_diff <= 1e-9. A failed check is an outcome (passed() false), not an error.
 #include <cstddef>
 #include <cstdint>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 

@@ -7,7 +7,7 @@
 // standard deviations from Ceres' covariance scaled by the residual variance, DC gain, poles,
 // zeros and stability.
 #include <complex>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>

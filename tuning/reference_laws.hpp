@@ -6,7 +6,7 @@
 // (predict_converged, the analysis' own solution of v_inf = (I - G)^{-1} c), then one trial on the
 // scenario's runner that applies l_inf. It is the limit only where learning reaches it: each
 // axis' iteration must contract (sigma < 1, or by construction), else the row says "not reached".
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 

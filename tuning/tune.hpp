@@ -4,7 +4,7 @@
 // analysis, and the report (table, figures, tuned config, JSON).
 #include <atomic>
 #include <functional>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>

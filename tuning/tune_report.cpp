@@ -1,6 +1,7 @@
 // The tune report: its table, JSON, markdown and figures (the computation is in tune.cpp).
 #include <array>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "pdilc/base/atomic_file.hpp"

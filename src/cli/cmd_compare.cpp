@@ -1,5 +1,6 @@
 // `pdilc compare`: TDILC, PDILC and CCILC, each tuned, under the conditions where they differ.
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "commands.hpp"

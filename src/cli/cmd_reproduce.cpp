@@ -1,5 +1,6 @@
 // `pdilc reproduce`: the paper's evaluation on the built-in stage, with tables and figures.
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "commands.hpp"

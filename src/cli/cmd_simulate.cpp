@@ -1,6 +1,7 @@
 // `pdilc simulate`: feedback only, or a learning controller over iterations, on one scenario.
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "commands.hpp"

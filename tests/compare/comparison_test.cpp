@@ -5,6 +5,7 @@
 #include "pdilc/compare/comparison.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "pdilc/compare/compare_report.hpp"
 #include "pdilc/plants/stage_file.hpp"

@@ -3,6 +3,7 @@
 #include "pdilc/compare/verdict.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "pdilc/compare/compare_report.hpp"
 

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "pdilc/export/tuned_trial.hpp"
 #include "pdilc/plants/stage_file.hpp"

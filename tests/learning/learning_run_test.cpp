@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "../cli_runner.hpp"
 #include "pdilc/io/json_util.hpp"

@@ -3,6 +3,7 @@
 #include "pdilc/tuning/reference_laws.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "pdilc/plants/stage_file.hpp"
 

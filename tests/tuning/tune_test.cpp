@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "pdilc/plants/stage_file.hpp"
 #include "tests/test_trajectories.hpp"

@@ -2,7 +2,7 @@
 // The paper's evaluation (section IV): the triangle and the parabola, FB, FB+TDILC and FB+PDILC
 // with Table 1's gains, on the built-in stage; tables beside the paper's, figures like
 // Figs. 5-9, and a report.
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <ostream>
 #include <string>
 #include <vector>

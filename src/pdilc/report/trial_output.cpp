@@ -1,6 +1,7 @@
 #include "pdilc/report/trial_output.hpp"
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "pdilc/base/output_directory.hpp"

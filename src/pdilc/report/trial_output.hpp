@@ -1,6 +1,6 @@
 #pragma once
 // Tables, JSON and CSV files of a learning run (shared by simulate, reproduce, tune, demo).
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "pdilc/learning/learning_run.hpp"

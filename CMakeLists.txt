@@ -44,6 +44,11 @@ pdilc_layer(identification identification     PUBLIC pdilc::sim PRIVATE Ceres::c
 pdilc_layer(tuning         tuning             PUBLIC pdilc::analysis PRIVATE NLopt::nlopt)
 pdilc_layer(export         export             PUBLIC pdilc::tuning)
 pdilc_layer(compare        compare            PUBLIC pdilc::tuning)
+# The layers that link Eigen compile with the shared precompiled header
+# (cmake/PdilcPrecompiledHeaders.cmake).
+foreach(layer plants sim learning analysis report identification tuning export compare)
+  pdilc_use_pch(pdilc_${layer})
+endforeach()
 
 # The paper's stage is compiled in from the very TOML file users copy (plants/paper_stage.toml).
 file(READ ${CMAKE_SOURCE_DIR}/plants/paper_stage.toml PDILC_PAPER_STAGE_TOML)
@@ -76,6 +81,10 @@ add_executable(pdilc ${PDILC_CLI_SOURCES})
 target_compile_options(pdilc PRIVATE -Wall -Wextra)
 target_link_libraries(pdilc PRIVATE pdilc::pdilc CLI11::CLI11)
 pdilc_use_pch(pdilc)
+# Every subcommand's file includes CLI11, which compiles ~7 s of its own code into each file that
+# includes it (its validators and their std::function objects, at -O3): compiled in batches of
+# 8 files, the executable builds it twice instead of ten times (docs/performance.md).
+set_target_properties(pdilc PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 
 # ---------------------------------------------------------------------------------------------
 # Installation: `cmake --install build [--prefix P]` puts the libraries, headers, the `pdilc`

@@ -27,7 +27,6 @@ function(pdilc_layer name dir)
   target_include_directories(pdilc_${name} PUBLIC $<BUILD_INTERFACE:${include_root}>
                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(pdilc_${name} PUBLIC ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
-  pdilc_use_pch(pdilc_${name})  # cmake/PdilcPrecompiledHeaders.cmake
   install(TARGETS pdilc_${name} EXPORT pdilcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pdilc/${name})
 endfunction()

@@ -1,12 +1,18 @@
-# Precompiled headers: the third-party headers that most translation units include (Eigen's
-# dense module in everything from plants up, nlohmann/json, toml11, the standard library; Catch2
-# in the tests) are parsed once per build instead of once per translation unit.
+# Precompiled headers: Eigen's dense module and the standard library, which most translation
+# units of the layers from plants up include, are parsed once per build instead of once per
+# translation unit; the test executable has its own with Catch2 added.
 #
-# One precompiled header, held by the object library pdilc_pch, serves every layer, the `pdilc`
-# executable, the examples and the benchmarks (pdilc_use_pch: REUSE_FROM); the test executable has
-# its own with Catch2 added (pdilc_use_test_pch). They hold third-party and standard headers only:
-# a pdilc header in them would make a layer's header visible to the layers below it (a back-edge
-# would compile, tests/package/layering_test.cpp) and would rebuild everything when it changed.
+# What goes in is measured (docs/performance.md, "Build time"): a precompiled header is loaded
+# whole by every file that uses it, and loading GCC's image of nlohmann/json or toml11 costs a
+# file about as much as parsing them (both emit code into every file that includes them), so
+# they stay out, and so do the layers that do not use Eigen (base, io, geometry: their files
+# compile in 1-2 s, the shared image would cost them more than it saves).
+#
+# One precompiled header, held by the object library pdilc_pch, serves the layers, the `pdilc`
+# executable, the examples and the benchmarks (pdilc_use_pch: REUSE_FROM). Third-party and
+# standard headers only: a pdilc header in it would make a layer's header visible to the layers
+# below it (a back-edge would compile, tests/package/layering_test.cpp) and would rebuild
+# everything when it changed.
 #
 # Only with GCC, the compiler scripts/run builds with: GCC accepts one precompiled header across
 # targets whose -D options differ in macros the header does not use (Ceres' and NLopt's defines,
@@ -21,9 +27,8 @@ if(PDILC_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 
 set(PDILC_PCH_HEADERS
-    <algorithm> <array> <cmath> <complex> <cstddef> <cstdint> <cstdio> <cstdlib> <filesystem>
-    <fstream> <functional> <iomanip> <limits> <map> <memory> <optional> <sstream> <string>
-    <utility> <vector> <Eigen/Dense> <nlohmann/json.hpp> <toml.hpp>)
+    <algorithm> <array> <cmath> <complex> <cstddef> <cstdint> <cstdio> <cstdlib> <functional>
+    <iomanip> <limits> <memory> <optional> <sstream> <string> <utility> <vector> <Eigen/Dense>)
 
 if(PDILC_PCH_ENABLED)
   # Compiled with the flags of every layer (the build type's, CMAKE_CXX_FLAGS, C++17): the
@@ -33,12 +38,12 @@ if(PDILC_PCH_ENABLED)
        CONTENT "// The holder of the shared precompiled header (cmake/PdilcPrecompiledHeaders.cmake).\n")
   add_library(pdilc_pch OBJECT ${CMAKE_BINARY_DIR}/generated/pdilc_pch.cpp)
   target_compile_features(pdilc_pch PRIVATE cxx_std_17)
-  target_link_libraries(pdilc_pch PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json
-                                          toml11::toml11)
+  target_link_libraries(pdilc_pch PRIVATE Eigen3::Eigen)
   target_precompile_headers(pdilc_pch PRIVATE ${PDILC_PCH_HEADERS})
 endif()
 
-# The shared precompiled header for `target` (a layer, the executable, an example, a benchmark).
+# The shared precompiled header for `target` (a layer that links Eigen, the executable, an
+# example, a benchmark).
 function(pdilc_use_pch target)
   if(PDILC_PCH_ENABLED)
     target_precompile_headers(${target} REUSE_FROM pdilc_pch)

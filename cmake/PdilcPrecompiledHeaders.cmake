@@ -3,10 +3,10 @@
 # translation unit; the test executable has its own with Catch2 added.
 #
 # What goes in is measured (docs/performance.md, "Build time"): a precompiled header is loaded
-# whole by every file that uses it, and loading GCC's image of nlohmann/json or toml11 costs a
-# file about as much as parsing them (both emit code into every file that includes them), so
-# they stay out, and so do the layers that do not use Eigen (base, io, geometry: their files
-# compile in 1-2 s, the shared image would cost them more than it saves).
+# whole by every file that uses it, and with nlohmann/json or toml11 precompiled a file still
+# spends ~1.4 s of the ~2.4 s they cost it (both emit code into every file that includes them),
+# so they stay out, and so do the layers that do not use Eigen (base, io, geometry: their files
+# compile in 1-2 s and would gain little).
 #
 # One precompiled header, held by the object library pdilc_pch, serves the layers, the `pdilc`
 # executable, the examples and the benchmarks (pdilc_use_pch: REUSE_FROM). Third-party and

@@ -29,6 +29,7 @@ find_package(Threads REQUIRED)
 # a one-entry tree build/include/LAYER/pdilc/LAYER -> the layer's folder, so including a header
 # of a layer above (a back-edge) fails to compile, and a symbol of one fails to link.
 # docs/architecture.md draws the same graph.
+include(cmake/PdilcPrecompiledHeaders.cmake)
 include(cmake/PdilcLayer.cmake)
 
 pdilc_layer(base           src/pdilc/base     PUBLIC Threads::Threads)
@@ -43,6 +44,11 @@ pdilc_layer(identification identification     PUBLIC pdilc::sim PRIVATE Ceres::c
 pdilc_layer(tuning         tuning             PUBLIC pdilc::analysis PRIVATE NLopt::nlopt)
 pdilc_layer(export         export             PUBLIC pdilc::tuning)
 pdilc_layer(compare        compare            PUBLIC pdilc::tuning)
+# The layers that link Eigen compile with the shared precompiled header
+# (cmake/PdilcPrecompiledHeaders.cmake).
+foreach(layer plants sim learning analysis report identification tuning export compare)
+  pdilc_use_pch(pdilc_${layer})
+endforeach()
 
 # The paper's stage is compiled in from the very TOML file users copy (plants/paper_stage.toml).
 file(READ ${CMAKE_SOURCE_DIR}/plants/paper_stage.toml PDILC_PAPER_STAGE_TOML)
@@ -74,6 +80,11 @@ file(GLOB PDILC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(pdilc ${PDILC_CLI_SOURCES})
 target_compile_options(pdilc PRIVATE -Wall -Wextra)
 target_link_libraries(pdilc PRIVATE pdilc::pdilc CLI11::CLI11)
+pdilc_use_pch(pdilc)
+# Every subcommand's file includes CLI11, which compiles ~7 s of its own code into each file that
+# includes it (its validators and their std::function objects, at -O3): compiled in batches of
+# 8 files, the executable builds it twice instead of ten times (docs/performance.md).
+set_target_properties(pdilc PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 
 # ---------------------------------------------------------------------------------------------
 # Installation: `cmake --install build [--prefix P]` puts the libraries, headers, the `pdilc`
@@ -121,6 +132,7 @@ if(PDILC_BUILD_TESTS)
   target_compile_options(pdilc_tests PRIVATE -Wall -Wextra)
   target_include_directories(pdilc_tests PRIVATE ${CMAKE_SOURCE_DIR})
   target_link_libraries(pdilc_tests PRIVATE pdilc::pdilc pdilc_catch_main)
+  pdilc_use_test_pch(pdilc_tests)
   target_compile_definitions(pdilc_tests PRIVATE
     PDILC_CLI_PATH="$<TARGET_FILE:pdilc>" PDILC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     PDILC_PROJECT_VERSION="${PROJECT_VERSION}" PDILC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -135,6 +147,7 @@ foreach(example ${PDILC_EXAMPLES})
   add_executable(example_${name} ${example})
   target_compile_options(example_${name} PRIVATE -Wall -Wextra)
   target_link_libraries(example_${name} PRIVATE pdilc::pdilc)
+  pdilc_use_pch(example_${name})
   if(PDILC_BUILD_TESTS)
     add_dependencies(pdilc_tests example_${name})
   endif()
@@ -148,6 +161,7 @@ if(PDILC_BUILD_BENCH)
     add_executable(${name} ${bench})
     target_compile_options(${name} PRIVATE -Wall -Wextra)
     target_link_libraries(${name} PRIVATE pdilc::pdilc benchmark::benchmark)
+    pdilc_use_pch(${name})
   endforeach()
 endif()
 

@@ -10,6 +10,7 @@
 #include "pdilc/base/size_limits.hpp"
 #include "pdilc/io/toml_fields.hpp"
 #include "pdilc/io/toml_writer.hpp"
+#include "pdilc/learning/master_rests.hpp"
 #include "pdilc/plants/stage_file.hpp"
 
 namespace pdilc {
@@ -61,6 +62,22 @@ void TunedConfig::validate() const {
     require(learning.ends == PdilcEnds::time || rest_before + rest_after == 0,
             "tuned config: learning.ends = pinned has no time-indexed rests, but rest_before = ",
             rest_before, ", rest_after = ", rest_after);
+    // With the rests in time the master's reference rests at its start for at least one
+    // sample (find_rests: the rest before ends at sample 1 at the earliest).
+    require(learning.ends == PdilcEnds::pinned || rest_before >= 1,
+            "tuned config: feedforward.rest_before = 0 with learning.ends = time: expected at "
+            "least 1 (the sample the trial starts at, before the master leaves its start)");
+    require(std::isfinite(master_start_um) && std::isfinite(master_end_um) &&
+                master_end_um > master_start_um,
+            "tuned config: feedforward.master_start_um = ", master_start_um,
+            ", master_end_um = ", master_end_um, ": expected finite, end beyond start");
+    const double tol = rest_tolerance_um(master_start_um, master_end_um);
+    require(
+        grid.node(0) >= master_start_um - tol && grid.node(grid.nodes - 1) <= master_end_um + tol,
+        "tuned config: the grid's nodes reach from ", grid.node(0), " to ",
+        grid.node(grid.nodes - 1),
+        " µm, outside the master's travel from master_start_um = ", master_start_um,
+        " to master_end_um = ", master_end_um, " µm");
   }
   for (double v : {rms_x, rms_y, rms_contour, baseline_rms_contour})
     require(std::isfinite(v) && v >= 0.0, "tuned config: result: an RMS value is ", v,
@@ -112,7 +129,9 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
         .number("dx_um", c.grid.dx)
         .integer("nodes", static_cast<long long>(c.grid.nodes))
         .integer("rest_before", static_cast<long long>(c.rest_before))
-        .integer("rest_after", static_cast<long long>(c.rest_after));
+        .integer("rest_after", static_cast<long long>(c.rest_after))
+        .number("master_start_um", c.master_start_um)
+        .number("master_end_um", c.master_end_um);
     // The sample grid's nodes: the master reference's positions while it moves [µm].
     if (c.grid.sample_grid()) w.numbers("nodes_um", c.grid.positions, 8);
   } else
@@ -188,7 +207,7 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   c.stage = stage_from_table(root.table("stage"));
   const TomlTable ff = root.table("feedforward");
   ff.allow_only({"source", "index", "grid", "x0_um", "dx_um", "nodes", "nodes_um", "rest_before",
-                 "rest_after", "ts_s", "samples", "x", "y"});
+                 "rest_after", "master_start_um", "master_end_um", "ts_s", "samples", "x", "y"});
   // Configs written before the limit's tables were exported have no source: their tables are
   // the tuned run's last.
   c.feedforward_source = ff.string_or("source", "iterations");
@@ -235,6 +254,18 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
         ff.fail_at("nodes_um", e.what());
       }
     }
+    // Configs written before the rests were learned in time have no master travel: pinned,
+    // they need none (no rests), and their grid spans it (the uniform grid from the start).
+    const bool pinned = c.learning.ends == PdilcEnds::pinned;
+    const auto travel = [&](const char* key, double fallback) {
+      if (pinned && !ff.has(key)) return fallback;
+      if (!ff.has(key))
+        ff.fail_at(key, std::string("expected the master's ") + (key[7] == 's' ? "start" : "end") +
+                            " position [µm] with learning.ends = \"time\": the rests act by it");
+      return ff.number(key);
+    };
+    c.master_start_um = travel("master_start_um", c.grid.node(0));
+    c.master_end_um = travel("master_end_um", c.grid.node(c.grid.nodes - 1));
     if (c.learning.dx_um && std::abs(*c.learning.dx_um - c.grid.dx) > 1e-12 * c.grid.dx)
       ff.fail_at("dx_um", "the table's grid step differs from learning.dx_um = " +
                               toml_float(*c.learning.dx_um, "learning.dx_um"));
@@ -257,6 +288,16 @@ PositionTable TunedConfig::table_view(int axis, std::size_t samples) const {
   PositionTable v{
       &grid, feedforward[axis].data(), rest_before, PositionTable::kNever, rest_before, rest_after};
   if (rest_after > 0) v.k_end = samples - rest_after;
+  return v;
+}
+
+PositionTable TunedConfig::table_view(int axis, const std::vector<double>& master_ref) const {
+  PositionTable v = table_view(axis, master_ref.size());
+  if (rest_before + rest_after == 0 || master_ref.size() < 2) return v;
+  std::size_t ks = 0, ke = 0;
+  find_rests(master_ref, ks, ke);
+  v.k_start = ks;
+  if (rest_after > 0) v.k_end = ke;
   return v;
 }
 
@@ -287,6 +328,8 @@ TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr,
     c.grid = setup.grid;
     c.rest_before = setup.rest_before;
     c.rest_after = setup.rest_after;
+    c.master_start_um = setup.master_ref_positions.front();
+    c.master_end_um = setup.master_ref_positions.back();
   }
   for (int a = 0; a < 2; ++a) c.feedforward[a] = run.learned[a];
   const auto& f = run.final_record();

@@ -41,8 +41,16 @@ struct TunedConfig {
   std::string feedforward_source = "iterations";
   PositionGrid grid;  // PDILC only
   std::size_t rest_before = 0, rest_after = 0;
+  // PDILC: the master reference's start and end positions [µm] on the trajectory the config
+  // was tuned on. A controller finds the rests by them (find_rests, learning_setup.hpp): the
+  // rest before lasts until the commanded master leaves its start, the rest after begins when
+  // it arrives at its end.
+  double master_start_um = 0.0, master_end_um = 0.0;
   // The tables as the trial looks them up, for a trajectory of `samples` samples.
   PositionTable table_view(int axis, std::size_t samples) const;
+  // The tables on another trajectory of the same path (a feed override), as a controller that
+  // finds the rests on the master's commanded reference `master_ref` [µm] applies them.
+  PositionTable table_view(int axis, const std::vector<double>& master_ref) const;
   // Outcomes of the tuned run on the scenario [µm].
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;
   double baseline_rms_contour = 0.0;  // the paper's gains on the same scenario and budget

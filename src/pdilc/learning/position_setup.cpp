@@ -7,8 +7,22 @@
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/learning/detail/position_setup.hpp"
+#include "pdilc/learning/master_rests.hpp"
 
 namespace pdilc {
+
+double rest_tolerance_um(double start_um, double end_um) {
+  return 1e-9 * std::max(1.0, std::abs(end_um - start_um));
+}
+
+void find_rests(const std::vector<double>& xm, std::size_t& ks, std::size_t& ke) {
+  const std::size_t n = xm.size();
+  const double rest_tol = rest_tolerance_um(xm.front(), xm.back());
+  ks = 1;
+  while (ks < n && std::abs(xm[ks] - xm.front()) <= rest_tol) ++ks;
+  ke = n - 1;
+  while (ke > ks && std::abs(xm[ke - 1] - xm.back()) <= rest_tol) --ke;
+}
 
 namespace {
 
@@ -41,18 +55,6 @@ void require_monotonic_master(const Trajectory& tr, int master) {
            " or use --controller tdilc");
     }
   }
-}
-
-// The rests of the master's reference: samples [0, ks) before it leaves its start and
-// [ke, n) from the one where it has reached its end for good (1e-9 of the travel: a numerically
-// constant reference).
-void find_rests(const std::vector<double>& xm, std::size_t& ks, std::size_t& ke) {
-  const std::size_t n = xm.size();
-  const double rest_tol = 1e-9 * std::max(1.0, std::abs(xm.back() - xm.front()));
-  ks = 1;
-  while (ks < n && std::abs(xm[ks] - xm.front()) <= rest_tol) ++ks;
-  ke = n - 1;
-  while (ke > ks && std::abs(xm[ke - 1] - xm.back()) <= rest_tol) --ke;
 }
 
 // --index measured: the measured master's position does not tell the samples of a mid-path

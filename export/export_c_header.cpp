@@ -24,6 +24,169 @@ void write_array(std::ostringstream& os, const std::string& symbol, const std::s
   os << "};\n";
 }
 
+// PDILC's hybrid table and its lookup (PositionTable, position_grid.hpp), in C. Everything the
+// lookup compares is in µm, as pdilc has it: a position p [unit] is multiplied by UM_PER_UNIT
+// first, so that with the same position the C code takes pdilc's branches bit for bit.
+std::string pdilc_table_block(const ExportedController& c, const std::string& name) {
+  const std::string N = upper_case(name);
+  const std::string P = N + "_FF_";
+  const std::string u = c.position_unit();
+  const bool samples = c.sample_grid();
+  const std::size_t rb = c.rest_before, ra = c.rest_after, m = c.grid_um.nodes;
+  std::ostringstream os;
+  os << "/* The table of each axis, ENTRIES = REST_BEFORE + NODES + REST_AFTER entries in this "
+        "order:\n"
+     << " * REST_BEFORE entries by the sample count k since the trial started (until the "
+        "commanded\n"
+     << " * master leaves its start), NODES entries by the master's position, REST_AFTER "
+        "entries by the\n"
+     << " * sample count since the commanded master arrived at its end (the last one held). "
+        "*/\n"
+     << "#define " << P << "REST_BEFORE " << rb << "\n"
+     << "#define " << P << "NODES " << m << "\n"
+     << "#define " << P << "REST_AFTER " << ra << "\n"
+     << "#define " << P << "ENTRIES " << c.table_size << "\n"
+     << "/* 1: the sample grid (NODES positions in " << name
+     << "_ff_nodes_um, linear interpolation between\n"
+     << " * neighbours, exactly the node's value on a node); 0: the uniform grid, node i at X0 + "
+        "i DX, a\n"
+     << " * zero-order hold per cell [x_i, x_i + DX). */\n"
+     << "#define " << P << "SAMPLE_GRID " << (samples ? 1 : 0) << "\n"
+     << "/* The grid as pdilc has it [um] (used by the lookup) and in " << u << " (for reference)"
+     << (samples ? "; the sample grid: its first node and mean spacing" : "") << ". */\n"
+     << "#define " << P << "X0_UM " << lit(c.grid_um.x0, "grid x0") << "\n"
+     << "#define " << P << "DX_UM " << lit(c.grid_um.dx, "grid dx") << "\n"
+     << "#define " << P << "X0 " << lit(c.x0, "grid x0") << "\n"
+     << "#define " << P << "DX " << lit(c.dx, "grid dx") << "\n"
+     << "/* The arrival rule [um]: the commanded master has left its start at the first sample k "
+        ">= 1\n"
+     << " * with |x_cmd - MASTER_START_UM| > REST_TOL_UM, and has arrived at the first later "
+        "sample with\n"
+     << " * |x_cmd - MASTER_END_UM| <= REST_TOL_UM (1e-9 of the travel); in " << u
+     << ": MASTER_START, MASTER_END. */\n"
+     << "#define " << P << "MASTER_START_UM " << lit(c.master_start_um, "master start") << "\n"
+     << "#define " << P << "MASTER_END_UM " << lit(c.master_end_um, "master end") << "\n"
+     << "#define " << P << "REST_TOL_UM " << lit(c.rest_tol_um, "rest tolerance") << "\n"
+     << "#define " << P << "MASTER_START " << lit(c.master_start, "master start") << "\n"
+     << "#define " << P << "MASTER_END " << lit(c.master_end, "master end") << "\n"
+     << "/* 1: the slave's table is looked up at the master's commanded position; 0: at its "
+        "measured\n"
+     << " * position. The master's table is always looked up at its commanded position. */\n"
+     << "#define " << P << "SLAVE_AT_COMMANDED " << (c.index == PdilcIndex::commanded ? 1 : 0)
+     << "\n\n";
+  if (samples)
+    write_array(os, name + "_ff_nodes_um", P + "NODES", c.grid_um.positions, "grid nodes");
+  for (const ExportedAxis& a : c.axis)
+    write_array(os, name + "_ff_" + a.name, P + "ENTRIES", a.feedforward, "feedforward." + a.name);
+  os << "\n/* Node cell of master position p [" << u
+     << "]: pdilc's PositionGrid::cell on the um grid, the last node <= p\n"
+     << " * clamped to [0, NODES-1]. */\n"
+     << "static inline size_t " << name << "_ff_cell(double p) {\n"
+     << "  const double x = p * " << N << "_UM_PER_UNIT;\n";
+  if (samples)
+    os << "  size_t lo = 1, hi = " << P << "NODES; /* the first node > x, by bisection */\n"
+       << "  if (!(x > " << name << "_ff_nodes_um[0])) return 0; /* below the grid (or NaN) */\n"
+       << "  while (lo < hi) {\n"
+       << "    const size_t mid = lo + (hi - lo) / 2;\n"
+       << "    if (x < " << name << "_ff_nodes_um[mid])\n"
+       << "      hi = mid;\n"
+       << "    else\n"
+       << "      lo = mid + 1;\n"
+       << "  }\n"
+       << "  return lo - 1;\n"
+       << "}\n";
+  else
+    os << "  const double c = floor((x - " << P << "X0_UM) / " << P << "DX_UM + 1e-9);\n"
+       << "  if (!(c > 0.0)) return 0; /* below the grid (or NaN) */\n"
+       << "  if (c >= (double)(" << P << "NODES - 1)) return " << P << "NODES - 1; /* above */\n"
+       << "  return (size_t)c;\n"
+       << "}\n";
+  os << "\n/* Table entry at sample k of a trial (k = 0: the first sample) with the lookup "
+        "position p ["
+     << u << "];\n"
+     << " * k_start, k_end: the samples at which the commanded master left its start and "
+        "arrived at its\n"
+     << " * end (-1: not yet). pdilc's PositionTable::entry. */\n"
+     << "static inline size_t " << name
+     << "_ff_entry(long k, long k_start, long k_end, double p) {\n"
+     << "  if (k < 0) k = 0;\n";
+  if (rb > 0)
+    os << "  if (k_start < 0 || k < k_start) return (size_t)(k < " << P << "REST_BEFORE ? k : " << P
+       << "REST_BEFORE - 1);\n";
+  else
+    os << "  (void)k_start; /* no rest before: the nodes from the first sample */\n";
+  if (ra > 0)
+    os << "  if (k_end >= 0 && k >= k_end) {\n"
+       << "    const long j = k - k_end;\n"
+       << "    return " << P << "REST_BEFORE + " << P << "NODES + (size_t)(j < " << P
+       << "REST_AFTER ? j : " << P << "REST_AFTER - 1);\n"
+       << "  }\n";
+  else
+    os << "  (void)k_end; /* no rest after: the nodes to the end */\n";
+  os << "  return " << (rb > 0 ? P + "REST_BEFORE + " : std::string()) << name
+     << "_ff_cell(p);\n}\n";
+  os << "\n/* The value of `table` at sample k (pdilc's PositionTable::at)"
+     << (samples ? ": on the nodes, linear\n * interpolation between the node of the cell and "
+                   "the next one, exactly the node's value on a node."
+                 : ": a zero-order hold per cell.")
+     << " */\n"
+     << "static inline double " << name
+     << "_ff_value(const double *table, long k, long k_start, long k_end, double p) {\n"
+     << "  const size_t i = " << name << "_ff_entry(k, k_start, k_end, p);\n";
+  if (samples) {
+    os << "  size_t c;\n  double x, w;\n";
+    if (rb > 0) os << "  if (i < " << P << "REST_BEFORE) return table[i];\n";
+    os << "  if (i >= " << P << "REST_BEFORE + " << P << "NODES) return table[i];\n"
+       << "  c = i - " << P << "REST_BEFORE;\n"
+       << "  if (c + 1 >= " << P << "NODES) return table[i];\n"
+       << "  x = p * " << N << "_UM_PER_UNIT;\n"
+       << "  w = (x - " << name << "_ff_nodes_um[c]) / (" << name << "_ff_nodes_um[c + 1] - "
+       << name << "_ff_nodes_um[c]);\n"
+       << "  w = w > 0.0 ? (w < 1.0 ? w : 1.0) : 0.0;\n"
+       << "  return w == 0.0 ? table[i] : (1.0 - w) * table[i] + w * table[i + 1];\n";
+  } else {
+    os << "  return table[i];\n";
+  }
+  os << "}\n";
+  os << "\n/* One trial of the controller: the sample count k and the samples at which the "
+        "commanded\n"
+     << " * master left its start and arrived at its end (-1: not yet). */\n"
+     << "struct " << name << "_ff_trial {\n  long k, k_start, k_end;\n};\n\n"
+     << "/* Before the first sample of a trial (the servo period the learned move starts in). */\n"
+     << "static inline void " << name << "_ff_trial_begin(struct " << name << "_ff_trial *t) {\n"
+     << "  t->k = -1;\n  t->k_start = -1;\n  t->k_end = -1;\n}\n\n"
+     << "/* Once per servo period, before the lookups: the next sample, with the master's "
+        "commanded\n"
+     << " * position master_cmd [" << u << "]; applies the arrival rule. */\n"
+     << "static inline void " << name << "_ff_trial_step(struct " << name
+     << "_ff_trial *t, double master_cmd) {\n"
+     << "  const double x = master_cmd * " << N << "_UM_PER_UNIT;\n"
+     << "  ++t->k;\n";
+  if (rb > 0)
+    os << "  if (t->k_start < 0) {\n"
+       << "    if (t->k >= 1 && fabs(x - " << P << "MASTER_START_UM) > " << P
+       << "REST_TOL_UM) t->k_start = t->k;\n"
+       << "    return;\n  }\n";
+  else
+    os << "  if (t->k_start < 0) {\n    t->k_start = t->k; /* no rest before */\n    return;\n  "
+          "}\n";
+  if (ra > 0)
+    os << "  if (t->k_end < 0 && fabs(x - " << P << "MASTER_END_UM) <= " << P
+       << "REST_TOL_UM) t->k_end = t->k;\n";
+  else
+    os << "  (void)x; /* no rest after */\n";
+  os << "}\n";
+  for (const ExportedAxis& a : c.axis)
+    os << "\n/* Learned feedforward of axis " << a.name << " [" << c.feedforward_unit()
+       << "] in the trial's current sample, p [" << u << "] = the\n * " << c.lookup_position_text(a)
+       << ". */\n"
+       << "static inline double " << name << "_ff_" << a.name << "_at(const struct " << name
+       << "_ff_trial *t, double p) {\n"
+       << "  return " << name << "_ff_value(" << name << "_ff_" << a.name
+       << ", t->k, t->k_start, t->k_end, p);\n}\n";
+  return os.str();
+}
+
 }  // namespace
 
 std::string c_feedforward_block(const ExportedController& c, const std::string& name) {
@@ -32,34 +195,7 @@ std::string c_feedforward_block(const ExportedController& c, const std::string& 
   std::ostringstream os;
   os << "/* Learned feedforward tables [" << c.feedforward_unit() << "]. */\n";
   if (c.position_indexed()) {
-    os << "#define " << N << "_FF_NODES " << c.grid_um.nodes << "\n"
-       << "/* The grid as pdilc has it [um] (used by the lookup) and in " << u
-       << " (for reference). */\n"
-       << "#define " << N << "_FF_X0_UM " << lit(c.grid_um.x0, "grid x0") << "\n"
-       << "#define " << N << "_FF_DX_UM " << lit(c.grid_um.dx, "grid dx") << "\n"
-       << "#define " << N << "_FF_X0 " << lit(c.x0, "grid x0") << "\n"
-       << "#define " << N << "_FF_DX " << lit(c.dx, "grid dx") << "\n\n";
-    for (const ExportedAxis& a : c.axis)
-      write_array(os, name + "_ff_" + a.name, N + "_FF_NODES", a.feedforward,
-                  "feedforward." + a.name);
-    os << "\n/* Cell of master position p [" << u
-       << "]: pdilc's PositionGrid::cell on the um grid. */\n"
-       << "static inline size_t " << name << "_ff_cell(double p) {\n"
-       << "  const double c = floor((p * " << N << "_UM_PER_UNIT - " << N << "_FF_X0_UM) / " << N
-       << "_FF_DX_UM + 1e-9);\n"
-       << "  if (!(c > 0.0)) return 0; /* below the grid (or NaN) */\n"
-       << "  if (c >= (double)(" << N << "_FF_NODES - 1)) return " << N
-       << "_FF_NODES - 1; /* above */\n"
-       << "  return (size_t)c;\n"
-       << "}\n";
-    for (const ExportedAxis& a : c.axis)
-      os << "\n/* Learned feedforward of axis " << a.name << " [" << c.feedforward_unit()
-         << "] at master position p [" << u << "]: pass the "
-         << (a.is_master ? "master's commanded position." : "master's measured position.")
-         << " */\n"
-         << "static inline double " << name << "_ff_" << a.name << "_at(double p) {\n"
-         << "  return " << name << "_ff_" << a.name << "[" << name << "_ff_cell(p)];\n"
-         << "}\n";
+    os << pdilc_table_block(c, name);
   } else {
     os << "#define " << N << "_FF_SAMPLES " << c.table_size << "\n\n";
     for (const ExportedAxis& a : c.axis)
@@ -98,22 +234,26 @@ std::string c_header(const ExportedController& c, const std::string& name) {
         "ff(k) - y(k).");
   if (pd) {
     const std::string m = Stage::axis_name(c.master);
-    head.push_back("Learned feedforward, indexed by the master (" + m + ") position p [" + u +
-                   "]:");
-    head.push_back("  " + name + "_ff_x_at(p), " + name +
-                   "_ff_y_at(p): the table value of the grid cell that holds p,");
-    head.push_back("  cell = floor((p*" + N + "_UM_PER_UNIT - " + N + "_FF_X0_UM)/" + N +
-                   "_FF_DX_UM + 1e-9) clamped to [0, " + N + "_FF_NODES-1],");
+    head.push_back("Learned feedforward, PDILC's table of the master (" + m + ") [" + u +
+                   "], per axis " + std::to_string(c.rest_before) + " + " +
+                   std::to_string(c.grid_um.nodes) + " + " + std::to_string(c.rest_after) +
+                   " entries:");
+    head.push_back("  the rest before (by the sample count since the trial started, until the");
+    head.push_back("  commanded master leaves its start), the nodes (by the master's position: " +
+                   std::string(c.sample_grid() ? "the sample grid, linear interpolation"
+                                               : "a zero-order hold per cell") +
+                   "),");
+    head.push_back("  the rest after (by the sample count since the commanded master arrived at");
     head.push_back(
-        "  a zero-order hold per cell [x_i, x_i + dx), x_i = x0 + i dx: exactly pdilc's lookup "
-        "(the grid");
-    head.push_back(
-        "  is kept in um, as pdilc has it, so the cell is bit-identical to the simulator's).");
+        "  its end). Exactly pdilc's PositionTable, the grid kept in um as pdilc has it.");
+    head.push_back("Use: struct " + name + "_ff_trial t; " + name +
+                   "_ff_trial_begin(&t) when the learned move starts; then");
+    head.push_back("  once per servo period " + name + "_ff_trial_step(&t, master_cmd) and");
     for (const ExportedAxis& a : c.axis)
-      head.push_back("  " + name + "_ff_" + a.name + "_at: pass the " +
-                     (a.is_master
-                          ? "commanded (reference) position of the master " + m + " at sample k."
-                          : "measured position of the master " + m + " at sample k."));
+      head.push_back("  " + name + "_ff_" + a.name + "_at(&t, p), p = the " +
+                     c.lookup_position_text(a) + ",");
+    head.push_back("  all positions [" + u + "]. " + name +
+                   "_ff_value(table, k, k_start, k_end, p) is the same lookup, stateless.");
   } else {
     head.push_back(
         "Learned feedforward, indexed by time sample k (t = k Ts from the start of the "
@@ -122,8 +262,8 @@ std::string c_header(const ExportedController& c, const std::string& name) {
                    "_ff_y_at_sample(k): table[clamp(k, 0, " + N + "_FF_SAMPLES-1)].");
   }
   head.push_back(
-      "Plain C99, no allocation, no state: callable from a real-time thread. Link with -lm "
-      "(floor).");
+      "Plain C99, no allocation, no hidden state: callable from a real-time thread. Link with "
+      "-lm (floor, fabs).");
   std::ostringstream os;
   os << "/*\n" << comment_block(head, " * ") << " */\n";
   const std::string guard = N + "_PDILC_EXPORT_H";

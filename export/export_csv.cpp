@@ -17,7 +17,8 @@ std::string join(const std::vector<std::string>& v) {
 }  // namespace
 
 std::vector<std::string> feedforward_csv_header(const ExportedController& c) {
-  if (c.position_indexed()) return {"node", std::string("x_") + c.position_unit(), "ff_x", "ff_y"};
+  if (c.position_indexed())
+    return {"entry", "part", "index", std::string("x_") + c.position_unit(), "ff_x", "ff_y"};
   return {"sample", "t_s", "ff_x", "ff_y"};
 }
 
@@ -26,14 +27,47 @@ std::string feedforward_csv(const ExportedController& c) {
   std::vector<std::string> head = export_preamble(c, "learned feedforward tables (CSV)");
   if (c.position_indexed()) {
     const std::string m = Stage::axis_name(c.master);
-    head.push_back("Columns: node; x_" + u + " = master (" + m + ") position of the node [" + u +
-                   "]; ff_x, ff_y [" + c.feedforward_unit() + "].");
-    head.push_back("Row i is applied while the master is in [x_i, x_i + dx), dx = " +
-                   exact_number(c.dx, "dx") + " " + u + " (" + exact_number(c.grid_um.dx, "dx") +
-                   " um); below the grid row 0,");
+    head.push_back("PDILC's table of the master " + m +
+                   ", one row per entry, in the order pdilc "
+                   "applies them:");
     head.push_back(
-        "above it the last row. The master's table is looked up at its commanded position, the");
-    head.push_back("slave's at the master's measured position.");
+        "  part 0: the rest before, index = sample k since the trial started (until "
+        "the commanded master");
+    head.push_back(
+        "    leaves its start; the last row of the part is held), x = the master's "
+        "start;");
+    head.push_back(
+        std::string("  part 1: the nodes, index = node i, x = its position [") + u + "], " +
+        (c.sample_grid()
+             ? "linear interpolation between neighbouring nodes (exactly the"
+             : "a zero-order hold over [x_i, x_i + dx), dx = " + exact_number(c.dx, "dx") + " " +
+                   u + " (" + exact_number(c.grid_um.dx, "dx") + " um); below the first"));
+    head.push_back(c.sample_grid()
+                       ? "    node's value on a node), below the first node the first, above the "
+                         "last the last;"
+                       : "    node the first, above the last the last;");
+    head.push_back(
+        "  part 2: the rest after, index = samples since the commanded master arrived at its "
+        "end, x = its end.");
+    head.push_back(
+        "Arrival rule: left its start at the first sample k >= 1 with |x_cmd - start| "
+        "> tolerance, arrived at");
+    head.push_back(
+        "  the first later sample with |x_cmd - end| <= tolerance. The master's nodes "
+        "at its commanded position,");
+    head.push_back(std::string("  the slave's at the master's ") +
+                   (c.index == PdilcIndex::commanded ? "commanded" : "measured") +
+                   " position. Columns ff_x, ff_y [" + c.feedforward_unit() + "].");
+    head.push_back("lookup: grid=" + std::string(c.sample_grid() ? "samples" : "uniform") +
+                   " rest_before=" + std::to_string(c.rest_before) +
+                   " nodes=" + std::to_string(c.grid_um.nodes) +
+                   " rest_after=" + std::to_string(c.rest_after) + " slave=" + to_string(c.index) +
+                   " x0_um=" + exact_number(c.grid_um.x0, "grid x0") +
+                   " dx_um=" + exact_number(c.grid_um.dx, "grid dx") +
+                   " master_start_um=" + exact_number(c.master_start_um, "master start") +
+                   " master_end_um=" + exact_number(c.master_end_um, "master end") +
+                   " tolerance_um=" + exact_number(c.rest_tol_um, "tolerance") +
+                   " um_per_unit=" + exact_number(c.um_per_unit, "um_per_unit"));
   } else {
     head.push_back("Columns: sample k; t_s = k Ts [s]; ff_x, ff_y [" + c.feedforward_unit() + "].");
     head.push_back("Row k is applied at sample k; after the last row the last value holds.");
@@ -43,10 +77,17 @@ std::string feedforward_csv(const ExportedController& c) {
   const auto& x = c.axis[0].feedforward;
   const auto& y = c.axis[1].feedforward;
   for (std::size_t i = 0; i < c.table_size; ++i) {
-    const double pos = c.position_indexed() ? c.x0 + c.dx * static_cast<double>(i)
-                                            : c.ts_s * static_cast<double>(i);
-    os << i << "," << exact_number(pos, "grid position") << ","
-       << exact_number(x[i], "feedforward.x") << "," << exact_number(y[i], "feedforward.y") << "\n";
+    os << i << ",";
+    if (c.position_indexed()) {
+      const std::size_t rb = c.rest_before, m = c.grid_um.nodes;
+      const int part = i < rb ? 0 : (i < rb + m ? 1 : 2);
+      const std::size_t index = part == 0 ? i : (part == 1 ? i - rb : i - rb - m);
+      const double pos = part == 0 ? c.master_start : (part == 1 ? c.nodes[index] : c.master_end);
+      os << part << "," << index << "," << exact_number(pos, "grid position") << ",";
+    } else {
+      os << exact_number(c.ts_s * static_cast<double>(i), "time") << ",";
+    }
+    os << exact_number(x[i], "feedforward.x") << "," << exact_number(y[i], "feedforward.y") << "\n";
   }
   return os.str();
 }
@@ -68,8 +109,8 @@ std::string gains_csv(const ExportedController& c) {
   head.push_back(
       "learn_ki [" + c.learning_gain_unit('i') + "], learn_kd [" + c.learning_gain_unit('d') +
       "], and a, b of eq. (20) learn_a, learn_b [" + c.learning_gain_unit('a') + "] with step " +
-      (c.position_indexed() ? "dx = " + exact_number(c.step, "dx") + " " + c.position_unit()
-                            : "Ts = " + exact_number(c.step, "ts") + " s") +
+      (c.step_is_length() ? "dx = " + exact_number(c.step, "dx") + " " + c.position_unit()
+                          : "Ts = " + exact_number(c.step, "ts") + " s") +
       ";");
   head.push_back(
       "certificate: spectral_radius, norm2 (induced 2-norm), freq_sup (sup_w |Q (1 - L H)|).");

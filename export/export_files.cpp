@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -49,6 +50,8 @@ bool has(const std::vector<ExportFormat>& v, ExportFormat f) {
 // exact path simulates linear stages only, and the check needs the tuned trajectory.
 std::vector<ExportedFile> linuxcnc_check_files(const TunedConfig& config,
                                                const ExportedController& c, const std::string& n,
+                                               const std::optional<Trajectory>& trajectory,
+                                               const std::string& trajectory_error,
                                                std::vector<std::string>* notes) {
   const auto skip = [&](const std::string& why) {
     if (notes)
@@ -61,13 +64,9 @@ std::vector<ExportedFile> linuxcnc_check_files(const TunedConfig& config,
       return skip(std::string("axis ") + Stage::axis_name(a) +
                   " has actuator saturation or friction, which the exact simulation it is "
                   "compared with cannot represent");
-  Trajectory tr;
-  try {
-    tr = tuned_config_trajectory(config);
-  } catch (const Error& e) {
-    return skip(std::string("the trajectory the config was tuned on cannot be rebuilt: ") +
-                e.what());
-  }
+  if (!trajectory)
+    return skip("the trajectory the config was tuned on cannot be rebuilt: " + trajectory_error);
+  const Trajectory& tr = *trajectory;
   if (!c.position_indexed() && tr.size() != c.table_size)
     return skip("the trajectory " + tr.name + " has " + std::to_string(tr.size()) +
                 " samples, the time-indexed tables " + std::to_string(c.table_size) +
@@ -134,6 +133,22 @@ std::vector<ExportedFile> render_export(const TunedConfig& config, const std::st
                                         const ExportOptions& o, std::vector<std::string>* notes) {
   o.validate();
   const ExportedController c = make_exported_controller(config, o.units, source);
+  // The trajectory the config names, when it can be rebuilt (a CSV file may have moved): a
+  // PDILC table whose travel or rests do not fit it is refused.
+  std::optional<Trajectory> tr;
+  std::string tr_error;
+  try {
+    tr = tuned_config_trajectory(config);
+  } catch (const Error& e) {
+    tr_error = e.what();
+  }
+  if (tr && c.position_indexed()) {
+    try {
+      require_config_fits(config, *tr);
+    } catch (const Error& e) {
+      fail(source, ": ", e.what());
+    }
+  }
   const std::string& n = o.name;
   const std::string u = c.position_unit();
   std::vector<ExportedFile> files;
@@ -151,7 +166,8 @@ std::vector<ExportedFile> render_export(const TunedConfig& config, const std::st
     files.push_back({std::string(linuxcnc::kFfComponent) + ".comp",
                      "HAL component source: the learned feedforward (halcompile --install)",
                      linuxcnc_ff_comp(c, n)});
-    for (auto& f : linuxcnc_check_files(config, c, n, notes)) files.push_back(std::move(f));
+    for (auto& f : linuxcnc_check_files(config, c, n, tr, tr_error, notes))
+      files.push_back(std::move(f));
   }
   if (has(o.formats, ExportFormat::c))
     files.push_back({n + ".h", "C99 header: gains, tables, lookup functions", c_header(c, n)});

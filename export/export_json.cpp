@@ -103,10 +103,12 @@ Json export_json(const ExportedController& c) {
   l["lead"] = c.lead;
   l["iterations"] = c.iterations;
   l["master"] = Stage::axis_name(c.master);
+  const bool len = c.step_is_length();
   l["step"] = {{"value", c.step},
-               {"unit", pd ? unit : std::string("s")},
-               {"meaning", pd ? "dx: spacing of the master-position grid"
-                              : "Ts: the sample period (time-indexed grid)"}};
+               {"unit", len ? unit : std::string("s")},
+               {"meaning", len ? "dx: spacing of the master-position grid"
+                               : (pd ? "Ts: one node per reference sample (the sample grid)"
+                                     : "Ts: the sample period (time-indexed grid)")}};
   l["law"] =
       "v(i) = l_j(i) + a e_j(i+m) + b e_j(i+m-1), l_{j+1} = Q v (eq. (20)); a = kp + h ki/2 + "
       "kd/h, b = h ki/2 - kd/h, h = step, m = lead";
@@ -129,23 +131,54 @@ Json export_json(const ExportedController& c) {
   ff["unit"] = c.feedforward_unit();
   ff["size"] = c.table_size;
   if (pd) {
-    ff["grid"] = {{"x0", c.x0},
-                  {"dx", c.dx},
-                  {"nodes", c.grid_um.nodes},
-                  {"unit", unit},
-                  {"x0_um", c.grid_um.x0},
-                  {"dx_um", c.grid_um.dx}};
-    ff["rule"] =
-        "value(p) = table[clamp(floor((p*um_per_position_unit - x0_um)/dx_um + 1e-9), 0, "
-        "nodes-1)]: zero-order hold per cell [x_i, x_i + dx), x_i = x0 + i dx; p is a master "
-        "position [" +
-        unit + "]";
     const std::string m = Stage::axis_name(c.master);
+    ff["layout"] = {{"rest_before", c.rest_before},
+                    {"nodes", c.grid_um.nodes},
+                    {"rest_after", c.rest_after},
+                    {"ends", to_string(c.ends)}};
+    Json g = {{"kind", c.sample_grid() ? "samples" : "uniform"},
+              {"x0", c.x0},
+              {"dx", c.dx},
+              {"nodes", c.grid_um.nodes},
+              {"unit", unit},
+              {"x0_um", c.grid_um.x0},
+              {"dx_um", c.grid_um.dx}};
+    if (c.sample_grid()) {
+      g["positions"] = c.nodes;
+      g["positions_um"] = c.grid_um.positions;
+    }
+    ff["grid"] = g;
+    ff["arrival"] = {
+        {"master", m},
+        {"start", c.master_start},
+        {"end", c.master_end},
+        {"tolerance", c.rest_tol},
+        {"unit", unit},
+        {"start_um", c.master_start_um},
+        {"end_um", c.master_end_um},
+        {"tolerance_um", c.rest_tol_um},
+        {"rule",
+         "k = 0 in the first sample of the trial; the commanded master position x_cmd [um] = "
+         "x_cmd [unit] * um_per_position_unit has left its start at k_start = the first k >= 1 "
+         "with |x_cmd - start_um| > tolerance_um (rest_before = 0: k_start = 0), and has arrived "
+         "at k_end = the first k > k_start with |x_cmd - end_um| <= tolerance_um (rest_after = "
+         "0: never)"}};
+    ff["rule"] =
+        "entry(k, p) = min(k, rest_before - 1) while k < k_start; rest_before + nodes + min(k - "
+        "k_end, rest_after - 1) from k_end on; else rest_before + cell(p), cell(p) = " +
+        std::string(c.sample_grid()
+                        ? "the last node of grid.positions_um <= p*um_per_position_unit, clamped "
+                          "to [0, nodes-1]; value = (1 - w) table[entry] + w table[entry + 1], w = "
+                          "clamp((p*um_per_position_unit - positions_um[c]) / (positions_um[c+1] "
+                          "- positions_um[c]), 0, 1) (0 in the last cell: exactly the node's "
+                          "value on a node)"
+                        : "clamp(floor((p*um_per_position_unit - x0_um)/dx_um + 1e-9), 0, "
+                          "nodes-1), value = table[entry]: a zero-order hold per cell [x_i, x_i + "
+                          "dx), x_i = x0 + i dx") +
+        "; the rests' entries are table[entry]; p is the lookup position [" + unit + "]";
+    ff["slave_index"] = to_string(c.index);
     Json lp;
-    for (const ExportedAxis& a : c.axis)
-      lp[a.name] = a.is_master
-                       ? "commanded (reference) position of the master " + m + " at sample k"
-                       : "measured position of the master " + m + " at sample k";
+    for (const ExportedAxis& a : c.axis) lp[a.name] = c.at_commanded(a) ? "commanded" : "measured";
     ff["lookup_position"] = lp;
   } else {
     ff["ts_s"] = c.ts_s;

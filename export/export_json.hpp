@@ -1,6 +1,6 @@
 #pragma once
 // The neutral JSON document of an exported controller (schema "pdilc-controller-export",
-// schema_version 1; every field, its type and unit: docs/export.md). Keys keep a fixed,
+// schema_version 2; every field, its type and unit: docs/export.md). Keys keep a fixed,
 // readable order; every number is finite and written as the shortest decimal that reads back
 // as the same double.
 #include <nlohmann/json.hpp>
@@ -11,7 +11,7 @@
 namespace pdilc {
 
 constexpr const char* kExportSchema = "pdilc-controller-export";
-constexpr int kExportSchemaVersion = 1;
+constexpr int kExportSchemaVersion = 2;  // 2: PDILC's hybrid table, both grids
 
 nlohmann::ordered_json export_json(const ExportedController& c);
 // export_json(c) as text (2-space indent, trailing newline).

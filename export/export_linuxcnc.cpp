@@ -203,8 +203,11 @@ std::string linuxcnc_hal(const ExportedController& c, const std::string& name) {
      << " <a bit, e.g. motion.digital-out-00>   switches the feedforward on\n"
      << "# "
      << (c.position_indexed()
-             ? "The tables follow the master's position: set " + enable +
-                   " TRUE while the learned move runs."
+             ? "PDILC: set " + enable +
+                   " TRUE in the servo period in which the learned move starts, with the\n"
+                   "# master at its start (sample k = 0 of the trial: the rest before is timed "
+                   "from there; e.g. M64 P0\n# just before the move), and FALSE after it: the "
+                   "next rise starts a new trial."
              : "Time-indexed table: set " + enable +
                    " TRUE in the servo period in which the trajectory starts\n"
                    "# (sample k = 0; e.g. M64 P0 just before the move) and FALSE after it.")
@@ -239,14 +242,18 @@ std::string linuxcnc_hal(const ExportedController& c, const std::string& name) {
   }
   const std::string m = Stage::axis_name(c.master);
   os << "\n# " << ff << " ";
-  if (c.position_indexed())
-    os << "looks the tables up at the master " << m << "'s position, as pdilc does: the master's "
-       << "table at its\n# commanded position, the slave's at the master's measured position.\n"
-       << "net " << axis_signal(m, "pos-cmd") << " => " << ff << ".master-cmd\n"
-       << "net " << axis_signal(m, "pos-fb") << " => " << ff << ".master-pos\n";
-  else
+  if (c.position_indexed()) {
+    os << "times the rests by the master " << m << "'s commanded position and looks the tables "
+       << "up at its\n# position, as pdilc does: the master's table at its commanded position, "
+       << "the slave's at the\n# master's "
+       << (c.index == PdilcIndex::commanded ? "commanded" : "measured") << " position.\n"
+       << "net " << axis_signal(m, "pos-cmd") << " => " << ff << ".master-cmd\n";
+    if (c.index == PdilcIndex::measured)
+      os << "net " << axis_signal(m, "pos-fb") << " => " << ff << ".master-pos\n";
+  } else {
     os << "plays the table one sample per servo period from the period in which " << enable
        << "\n# rises (its pin " << ff << ".sample shows the sample played).\n";
+  }
   os << "net " << enable << " => " << ff << ".enable\n";
   return os.str();
 }

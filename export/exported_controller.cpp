@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "pdilc/base/error.hpp"
+#include "pdilc/learning/master_rests.hpp"
 
 namespace pdilc {
 namespace {
@@ -38,13 +39,19 @@ std::string ExportedController::learning_gain_unit(char which) const {
   const bool par = architecture == Architecture::parallel;
   // l [L] = a [L/unit] e [unit]; L = input units (parallel) or unit (serial).
   if (which == 'p' || which == 'a') return par ? "input units/" + u : "1";
-  if (!position_indexed()) {  // h = Ts [s]
+  if (!step_is_length()) {  // h = Ts [s]
     if (which == 'i') return par ? "input units/(" + u + " s)" : "1/s";
     return par ? "input units s/" + u : "s";
   }
   // PDILC, h = Δx [unit]: Ki h has the units of Kp, Kd / h too.
   if (which == 'i') return par ? "input units/" + u + "^2" : "1/" + u;
   return par ? "input units" : u;
+}
+
+std::string ExportedController::lookup_position_text(const ExportedAxis& a) const {
+  const std::string m = Stage::axis_name(master);
+  return at_commanded(a) ? "commanded position of the master " + m + " (its motor-pos-cmd)"
+                         : "measured position of the master " + m + " (its feedback)";
 }
 
 std::string ExportedController::feedforward_entry() const {
@@ -83,21 +90,31 @@ ExportedController make_exported_controller(const TunedConfig& c, MachineUnits u
   x.master = c.learning.master;
   x.table_size = c.feedforward[0].size();
   const bool pd = x.position_indexed();
-  // The exported controllers look a position table up by the master's position alone.
-  require(!pd || c.rest_before + c.rest_after == 0,
-          "export: a PDILC table with its rests learned in time (learning.ends = \"time\", ",
-          c.rest_before, " + ", c.rest_after,
-          " time-indexed entries) cannot be exported yet: tune with --ends pinned");
   const int s = x.architecture == Architecture::parallel ? 0 : -1;  // exponent of f in l's scale
   if (pd) {
     x.grid_um = c.grid;
     x.x0 = scaled(c.grid.x0, f, -1);
     x.dx = scaled(c.grid.dx, f, -1);
-    x.step = x.dx;
+    x.nodes.resize(c.grid.nodes);
+    for (std::size_t i = 0; i < c.grid.nodes; ++i) x.nodes[i] = scaled(c.grid.node(i), f, -1);
+    // The sample grid learns with h = Ts (one node per reference sample), the uniform one
+    // with h = Δx (resolve_learning).
+    x.step = c.grid.sample_grid() ? c.stage.ts_s : x.dx;
+    x.ends = c.learning.ends;
+    x.index = c.learning.index;
+    x.rest_before = c.rest_before;
+    x.rest_after = c.rest_after;
+    x.master_start_um = c.master_start_um;
+    x.master_end_um = c.master_end_um;
+    x.rest_tol_um = rest_tolerance_um(c.master_start_um, c.master_end_um);
+    x.master_start = scaled(c.master_start_um, f, -1);
+    x.master_end = scaled(c.master_end_um, f, -1);
+    x.rest_tol = scaled(x.rest_tol_um, f, -1);
   } else {
     x.step = c.stage.ts_s;
   }
-  const double native_step = pd ? c.grid.dx : c.stage.ts_s;
+  const bool h_is_length = pd && !c.grid.sample_grid();
+  const double native_step = h_is_length ? c.grid.dx : c.stage.ts_s;
   const double rms[2] = {c.rms_x, c.rms_y};
   for (int a = 0; a < 2; ++a) {
     const AxisModel& m = c.stage.axis(a);
@@ -112,7 +129,7 @@ ExportedController make_exported_controller(const TunedConfig& c, MachineUnits u
     e.delay_samples = m.delay_samples;
     e.learning_native = m.learning;
     e.coeffs_native = LearningCoefficients::from(m.learning, native_step);
-    if (pd)
+    if (h_is_length)
       e.learning = {scaled(m.learning.kp, f, 1 + s), scaled(m.learning.ki, f, 2 + s),
                     scaled(m.learning.kd, f, s)};
     else
@@ -128,12 +145,6 @@ ExportedController make_exported_controller(const TunedConfig& c, MachineUnits u
   x.rms_contour = scaled(c.rms_contour, f, -1);
   x.baseline_rms_contour = scaled(c.baseline_rms_contour, f, -1);
   return x;
-}
-
-double exported_position_lookup(const ExportedController& c, int axis, double master_unit) {
-  require(c.position_indexed(), "exported_position_lookup: a time-indexed (TDILC) table");
-  const double x_um = master_unit * c.um_per_unit;  // exact for um (x 1.0)
-  return c.axis[axis].feedforward[c.grid_um.cell(x_um)];
 }
 
 }  // namespace pdilc

@@ -11,7 +11,8 @@
 //  - learning law v(i) = l(i) + a e(i+m) + b e(i+m-1) (eq. (20)): a, b [l units / position unit]
 //    scale by f * s, with s = 1 (parallel) or 1/f (serial). Their learning gains scale so that
 //    a = Kp + h Ki/2 + Kd/h still holds in the new units: TDILC (h = Ts [s]) all three by f*s;
-//    PDILC (h = Δx, a length) Kp by f*s, Ki by f^2*s, Kd by s.
+//    PDILC on the uniform grid (h = Δx, a length) Kp by f*s, Ki by f^2*s, Kd by s; PDILC on
+//    the sample grid learns with h = Ts, as TDILC.
 //  - positions (grid x0, Δx, RMS errors) are divided by f.
 #include <cstdint>
 #include <optional>
@@ -60,22 +61,47 @@ struct ExportedController {
   int iterations = 0;
   int master = 0;  // 0 = x, 1 = y (PDILC)
 
-  // Learning grid step h: Ts [s] (TDILC) or Δx [unit] (PDILC).
+  // Learning grid step h: Ts [s] (TDILC) or Δx [unit] (PDILC; the sample grid: Ts [s]).
   double step = 0.0;
   PositionGrid grid_um;       // PDILC grid exactly as the config (and the simulator) has it [µm]
-  double x0 = 0.0, dx = 0.0;  // the same grid in export units [unit]
+  double x0 = 0.0, dx = 0.0;  // the same grid in export units [unit] (sample grid: mean spacing)
+  std::vector<double> nodes;  // PDILC: every node's position [unit] (both grids)
   std::size_t table_size = 0;
+
+  // PDILC's hybrid table, per axis [rest_before | grid_um.nodes | rest_after] (PositionTable,
+  // position_grid.hpp): the rest before acts by the sample count since the trial started until
+  // the commanded master leaves its start, the rest after by the sample count since the
+  // commanded master arrived at its end, the nodes in between at the lookup position.
+  PdilcEnds ends = PdilcEnds::pinned;
+  PdilcIndex index = PdilcIndex::measured;  // where the slave looks its table up
+  std::size_t rest_before = 0, rest_after = 0;
+  // The arrival rule (find_rests, learning_setup.hpp): the commanded master has left its start
+  // at the first sample k >= 1 with |x_cmd - master_start| > rest_tol, and has arrived at the
+  // first later sample with |x_cmd - master_end| <= rest_tol. In µm as pdilc has them (the
+  // controllers compare x_cmd [unit] * um_per_unit with these), and in export units.
+  double master_start_um = 0.0, master_end_um = 0.0, rest_tol_um = 0.0;
+  double master_start = 0.0, master_end = 0.0, rest_tol = 0.0;
 
   ExportedAxis axis[2];
   double rms_contour = 0.0, baseline_rms_contour = 0.0;  // [unit]
 
   bool position_indexed() const { return controller == ControllerKind::pdilc; }
+  // The learning step h is the uniform grid's Δx (a length), not Ts.
+  bool step_is_length() const { return position_indexed() && !grid_um.sample_grid(); }
+  bool sample_grid() const { return position_indexed() && grid_um.sample_grid(); }
   const char* position_unit() const { return to_string(units); }
   // Unit of the feedforward tables: "input units" (parallel) or the position unit (serial).
   std::string feedforward_unit() const;
   // Units of the learning gains kp, ki, kd and of a, b, as text ("input units/mm", "1", ...).
   std::string learning_gain_unit(char which) const;  // 'p', 'i', 'd' or 'a' (a and b)
   std::string feedback_gain_unit(char which) const;  // 'p', 'i', 'd'
+  // PDILC: axis `a`'s table is looked up at the master's commanded position (the master
+  // always; the slave with index commanded), else at its measured position.
+  bool at_commanded(const ExportedAxis& a) const {
+    return a.is_master || index == PdilcIndex::commanded;
+  }
+  // "commanded" | "measured" position of the master, in words, for axis `a`.
+  std::string lookup_position_text(const ExportedAxis& a) const;
   // One line: where the learned signal enters the loop.
   std::string feedforward_entry() const;
 };
@@ -84,11 +110,5 @@ struct ExportedController {
 // the config in every exported file.
 ExportedController make_exported_controller(const TunedConfig& config, MachineUnits units,
                                             const std::string& source);
-
-// The table value of a position-indexed (PDILC) table at master position `master_unit` [unit],
-// with exactly the simulator's rule (position_grid.hpp, PositionGrid::cell): the position is
-// converted to µm (times um_per_unit) and looked up on the config's µm grid. The C header's
-// lookup function computes the same expression.
-double exported_position_lookup(const ExportedController& c, int axis, double master_unit);
 
 }  // namespace pdilc

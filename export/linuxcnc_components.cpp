@@ -51,34 +51,61 @@ std::string linuxcnc_ff_comp(const ExportedController& c, const std::string& nam
      << "\";\n"
      << "description \""
      << doc(std::string("Outputs the learned feedforward [") + L + "] of both axes, " +
-            (pd ? "looked up by the position of the master axis " + m + " [" + u +
-                      "] exactly as pdilc does: the master's table at its commanded position, "
-                      "the slave's at the master's measured position, a zero-order hold per "
-                      "grid cell, clamped at both ends."
+            (pd ? "PDILC's table exactly as pdilc applies it: a trial starts in the period in "
+                  "which enable rises (sample 0); the rest before acts by the sample count until "
+                  "the commanded master " +
+                      m +
+                      " leaves its start, the nodes by the master's "
+                      "position (the master's table at its commanded position, the slave's at the "
+                      "master's " +
+                      (c.index == PdilcIndex::commanded ? "commanded" : "measured") +
+                      " position; " +
+                      (c.sample_grid() ? "linear interpolation between the nodes"
+                                       : "a zero-order hold per grid cell") +
+                      ", clamped at both ends), the rest after by the sample count since the "
+                      "commanded master arrived at its end."
                 : "one table sample per servo period from the period in which enable rises, "
                   "the last sample held after the end.") +
             " " + c.feedforward_entry() + ". The tables hold only at the servo period " + ns +
             " ns.")
      << "\";\n";
-  if (pd)
+  if (pd) {
     os << "pin in float master_cmd \"commanded position of the master axis " << m << " [" << u
-       << "] (joint." << c.master << ".motor-pos-cmd): the master's table is looked up here\";\n"
-       << "pin in float master_pos \"measured position of the master axis " << m << " [" << u
-       << "] (its feedback, joint." << c.master
-       << ".motor-pos-fb): the slave's table is looked up here\";\n";
+       << "] (joint." << c.master
+       << ".motor-pos-cmd): the rests are timed by it and the master's table";
+    if (c.index == PdilcIndex::commanded) os << " and the slave's";
+    os << " are looked up here\";\n";
+    if (c.index == PdilcIndex::measured)
+      os << "pin in float master_pos \"measured position of the master axis " << m << " [" << u
+         << "] (its feedback, joint." << c.master
+         << ".motor-pos-fb): the slave's table is looked up here\";\n";
+  }
   os << "pin in bit enable \""
-     << (pd ? "TRUE: output the tables' values; FALSE: both outputs 0"
+     << (pd ? "TRUE: run the learned move, sample 0 of the trial in the first period with enable "
+              "TRUE; FALSE: both outputs 0, and the next rise starts a new trial"
             : "TRUE: play the table, sample 0 in the first period with enable TRUE; FALSE: both "
               "outputs 0 and back to sample 0")
      << "\";\n";
-  if (!pd) os << "pin out unsigned sample \"the table sample output in this servo period\";\n";
+  if (pd)
+    os << "pin out unsigned sample \"the trial's sample count in this servo period (0 in the "
+          "first period with enable TRUE)\";\n"
+       << "pin out bit left_start \"TRUE from the sample at which the commanded master left its "
+          "start (the rest before is over)\";\n"
+       << "pin out bit arrived \"TRUE from the sample at which the commanded master arrived at "
+          "its end (the rest after acts)\";\n";
+  else
+    os << "pin out unsigned sample \"the table sample output in this servo period\";\n";
   for (const ExportedAxis& a : c.axis)
     os << "pin out float out_" << a.name << " \"learned feedforward of axis " << a.name << " [" << L
        << "]\";\n";
   os << "pin out bit period_ok \"TRUE while the servo period is the tuned " << ns
      << " ns; at any other period both outputs stay 0\";\n";
-  if (!pd) os << "variable long next_sample;\n";
-  os << "function _ \"" << (pd ? "look the tables up" : "output the next table sample")
+  if (pd)
+    os << "variable long trial_k;\nvariable long trial_k_start;\nvariable long trial_k_end;\n"
+       << "variable int trial_on;\n";
+  else
+    os << "variable long next_sample;\n";
+  os << "function _ \"" << (pd ? "the next sample of the trial" : "output the next table sample")
      << ": add it to servo-thread after motion-controller and before the pid\";\n"
      << "license \"GPL\";\n"
      << "author \"pdilc export\";\n"
@@ -88,16 +115,29 @@ std::string linuxcnc_ff_comp(const ExportedController& c, const std::string& nam
      << "/* um per " << u << ": the PDILC grid is kept in um, as pdilc has it. */\n"
      << "#define " << N << "_UM_PER_UNIT " << lit(c.um_per_unit, "um_per_unit") << "\n\n"
      << c_feedforward_block(c, name) << "\n"
-     << "FUNCTION(_) {\n"
-     << "  period_ok = period == " << N << "_SERVO_PERIOD_NS;\n"
+     << "FUNCTION(_) {\n";
+  if (pd) os << "  struct " << name << "_ff_trial t;\n";
+  os << "  period_ok = period == " << N << "_SERVO_PERIOD_NS;\n"
      << "  if (!enable || !period_ok) {\n"
      << "    out_x = 0.0;\n"
      << "    out_y = 0.0;\n";
   if (pd) {
-    os << "    return;\n  }\n";
+    os << "    sample = 0;\n    left_start = 0;\n    arrived = 0;\n    trial_on = 0;\n"
+       << "    return;\n  }\n"
+       << "  if (!trial_on) {\n"
+       << "    " << name << "_ff_trial_begin(&t); /* the first period with enable TRUE */\n"
+       << "    trial_on = 1;\n"
+       << "  } else {\n"
+       << "    t.k = trial_k;\n    t.k_start = trial_k_start;\n    t.k_end = trial_k_end;\n"
+       << "  }\n"
+       << "  " << name << "_ff_trial_step(&t, master_cmd);\n";
     for (const ExportedAxis& a : c.axis)
-      os << "  out_" << a.name << " = " << name << "_ff_" << a.name << "_at("
-         << (a.is_master ? "master_cmd" : "master_pos") << ");\n";
+      os << "  out_" << a.name << " = " << name << "_ff_" << a.name << "_at(&t, "
+         << (c.at_commanded(a) ? "master_cmd" : "master_pos") << ");\n";
+    os << "  trial_k = t.k;\n  trial_k_start = t.k_start;\n  trial_k_end = t.k_end;\n"
+       << "  sample = t.k > 2147483647L ? 2147483647u : (unsigned)t.k;\n"
+       << "  left_start = t.k_start >= 0;\n"
+       << "  arrived = t.k_end >= 0;\n";
   } else {
     os << "    sample = 0;\n    next_sample = 0;\n    return;\n  }\n"
        << "  sample = (unsigned)" << name << "_ff_index(next_sample);\n";

@@ -2,12 +2,14 @@
 // The two halcompile components of a LinuxCNC export (docs/export.md, "The HAL components"):
 //  - pdilc_ff.comp, the learned feedforward with the tuned tables as constant arrays (a
 //    controller must not read files in its servo thread). Pins: enable (bit in), out-x, out-y
-//    (float out [table unit]), period-ok (bit out); PDILC: master-cmd, master-pos (float in
-//    [unit]); TDILC: sample (u32 out, the sample played). The lookup is the C header's, which is
-//    pdilc's own: PDILC the master's table at its commanded position and the slave's at the
-//    master's measured position, zero-order hold per grid cell, clamped at both ends; TDILC an
-//    internal counter started by enable, table[clamp(k, 0, N-1)]. Outputs 0 while enable is
-//    FALSE or the thread period is not the tuned one.
+//    (float out [table unit]), period-ok (bit out), sample (u32 out); PDILC: master-cmd (float
+//    in [unit]), master-pos (float in [unit], index measured only), left-start, arrived (bit
+//    out). The lookup is the C header's, which is pdilc's own: PDILC a trial from the period in
+//    which enable rises, its hybrid table [rest before | nodes | rest after] with the rests
+//    timed by the commanded master (the arrival rule), the master's nodes at its commanded
+//    position, the slave's at the commanded (index commanded) or measured (index measured)
+//    master position; TDILC an internal counter started by enable, table[clamp(k, 0, N-1)].
+//    Outputs 0 while enable is FALSE or the thread period is not the tuned one.
 //  - pdilc_plant.comp (sim/), the stage as pdilc simulates it on the exact path: per axis the
 //    ZOH matrices of AxisLoop::from_axis, with the output row scaled to machine units, the input
 //    delay, and pdilc's loop semantics split over two functions: `read` (first in the thread,

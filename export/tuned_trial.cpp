@@ -1,12 +1,48 @@
 #include "pdilc/export/tuned_trial.hpp"
 
+#include <cmath>
+
 #include "pdilc/base/error.hpp"
+#include "pdilc/learning/master_rests.hpp"
 #include "pdilc/sim/position_grid.hpp"
 
 namespace pdilc {
 
 Trajectory tuned_config_trajectory(const TunedConfig& c) {
   return make_trajectory(c.trajectory, c.stage.ts_s);
+}
+
+void require_config_fits(const TunedConfig& c, const Trajectory& tr) {
+  const std::size_t n = tr.size();
+  if (c.learning.controller == ControllerKind::tdilc) {
+    require(c.feedforward[0].size() == n,
+            "tuned config: feedforward.samples = ", c.feedforward[0].size(), " but the trajectory ",
+            tr.name, " has ", n, " samples: expected the same");
+    return;
+  }
+  const int m = c.learning.master;
+  const char* mn = m == 0 ? "x" : "y";
+  const std::vector<double>& xm = m == 0 ? tr.x : tr.y;
+  require(n >= 2, "tuned config: the trajectory ", tr.name, " has ", n, " samples");
+  const double tol = rest_tolerance_um(c.master_start_um, c.master_end_um);
+  require(std::abs(xm.front() - c.master_start_um) <= tol,
+          "tuned config: feedforward.master_start_um = ", c.master_start_um, " but the master ", mn,
+          " of the trajectory ", tr.name, " starts at ", xm.front(), " µm: expected its start");
+  require(std::abs(xm.back() - c.master_end_um) <= tol,
+          "tuned config: feedforward.master_end_um = ", c.master_end_um, " but the master ", mn,
+          " of the trajectory ", tr.name, " ends at ", xm.back(), " µm: expected its end");
+  if (c.learning.ends == PdilcEnds::pinned) return;
+  std::size_t ks = 0, ke = 0;
+  find_rests(xm, ks, ke);
+  require(c.rest_before == ks, "tuned config: feedforward.rest_before = ", c.rest_before,
+          " but the master ", mn, " of the trajectory ", tr.name, " (", n,
+          " samples) leaves its start at sample ", ks, ": expected rest_before = ", ks);
+  // A final rest no longer than the lead is not learned in time (resolve_learning).
+  const std::size_t after = n - ke > static_cast<std::size_t>(c.learning.lead) ? n - ke : 0;
+  require(c.rest_after == after, "tuned config: feedforward.rest_after = ", c.rest_after,
+          " but the master ", mn, " of the trajectory ", tr.name, " (", n,
+          " samples) rests at its end for the last ", n - ke,
+          " samples: expected rest_after = ", after);
 }
 
 TrialTrace run_tuned_trial(const TunedConfig& c, const Trajectory& tr) {
@@ -27,9 +63,7 @@ TrialTrace run_tuned_trial(const TunedConfig& c, const Trajectory& tr) {
   // trial), the slave's there too (--index commanded) or at the master's measured position at
   // each sample (--index measured).
   const int m = c.learning.master;
-  require(c.rest_before + c.rest_after < n, "tuned config: the time-indexed rests (", c.rest_before,
-          " + ", c.rest_after, " samples) do not fit the trajectory ", tr.name, " of ", n,
-          " samples");
+  require_config_fits(c, tr);
   const std::vector<double>& ref_m = m == 0 ? tr.x : tr.y;
   std::vector<double> master_l(n);
   lookup_position_table(c.table_view(m, n), ref_m.data(), n, master_l.data());

@@ -15,6 +15,11 @@ namespace pdilc {
 // tuned on); throws naming the file if the CSV cannot be read.
 Trajectory tuned_config_trajectory(const TunedConfig& c);
 
+// Throws, naming the field, unless the config's tables belong to `trajectory`: TDILC a table of
+// its length; PDILC the master's travel (feedforward.master_start_um, master_end_um) and the
+// rests (feedforward.rest_before, rest_after) as resolve_learning finds them on it.
+void require_config_fits(const TunedConfig& c, const Trajectory& trajectory);
+
 // Runs the trial on the exact (ZOH) path with an ideal sensor (the HAL plant has none), whatever
 // integrator or measurement model the config names; throws unless the stage is linear. The
 // trace holds every sample and the exact contour error.

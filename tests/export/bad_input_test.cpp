@@ -83,7 +83,8 @@ TEST_CASE("export refuses tampered configs, naming file, line and field", "[expo
        line_of(td_text, "samples = ") +
            " feedforward.samples: samples = 6107 but feedforward.x has 6106 entries"},
       {"PDILC table one node long", tampered(pd, "\ny = [", "[", "[0.5, "),
-       "feedforward.nodes: nodes = 5707 but feedforward.y has 5708 entries"},
+       "feedforward.nodes: nodes = " + std::to_string(pd.feedforward[1].size()) +
+           " but feedforward.y has " + std::to_string(pd.feedforward[1].size() + 1) + " entries"},
       {"NaN in a table", tampered(pd, "\ny = [", "[", "[nan, "),
        line_of(pd_text, "y = [") + " feedforward.y[0]: expected a finite number"},
       {"inf in a gain", tampered(td, "[stage.x.feedback]", "kp = 3.0", "kp = inf"),
@@ -104,8 +105,9 @@ TEST_CASE("export refuses tampered configs, naming file, line and field", "[expo
     if (!c.message.empty()) CHECK_THAT(r.err, Contains(c.message));
     CHECK(!fs::exists(dir + "/out"));
   }
-  // The grid step in [feedforward] must agree with [learning] dx_um.
-  std::string t = tuned_config_to_toml(pd);
+  // The uniform grid's step in [feedforward] must agree with [learning] dx_um.
+  std::string t = tuned_config_to_toml(test::learned_config(
+      ControllerKind::pdilc, Architecture::parallel, PdilcIndex::measured));
   const auto p = t.find("dx_um = ", t.find("[feedforward]"));
   REQUIRE(p != std::string::npos);
   t.insert(p + 8, "2");  // 2.x µm instead of the learned grid's 0.03 µm
@@ -233,5 +235,96 @@ TEST_CASE("export refuses what LinuxCNC cannot run, in one line each", "[export]
     // The other formats have no such limit.
     o.formats = {ExportFormat::csv};
     CHECK(render_export(c, "long.toml", o).size() == 2);
+  }
+}
+
+namespace {
+
+// The config's TOML with the value of `key` in [feedforward] set to `value` ("" removes the line).
+std::string with_feedforward_value(const std::string& text, const std::string& key,
+                                   const std::string& value) {
+  std::string t = text;
+  const auto p = t.find("\n" + key + " = ", t.find("[feedforward]"));
+  REQUIRE(p != std::string::npos);
+  const auto eol = t.find('\n', p + 1);
+  t.replace(p + 1, eol - p - 1, value.empty() ? std::string() : key + " = " + value);
+  if (value.empty()) t.erase(p + 1, 1);
+  return t;
+}
+
+long feedforward_integer(const std::string& text, const std::string& key) {
+  const auto p = text.find("\n" + key + " = ", text.find("[feedforward]"));
+  REQUIRE(p != std::string::npos);
+  return std::stol(text.substr(p + key.size() + 4));
+}
+
+}  // namespace
+
+TEST_CASE("export refuses a bad hybrid PDILC table in one line naming the field", "[export][bad]") {
+  const std::string dir = test::export_scratch("bad_hybrid");
+  // The uniform grid (index measured) and the sample grid (index commanded), rests in time.
+  const TunedConfig& uni =
+      test::learned_config(ControllerKind::pdilc, Architecture::parallel, PdilcIndex::measured);
+  const TunedConfig& smp = test::learned_config(ControllerKind::pdilc, Architecture::parallel);
+  const std::string u = tuned_config_to_toml(uni), s = tuned_config_to_toml(smp);
+  const long rb = feedforward_integer(u, "rest_before"), ra = feedforward_integer(u, "rest_after");
+  const long nodes = feedforward_integer(u, "nodes");
+  REQUIRE(rb == static_cast<long>(uni.rest_before));
+  REQUIRE(rb > 0);
+  REQUIRE(ra > 0);
+  // Rest counts that add up to the tables' length but not to the trajectory's rests: one more
+  // time-indexed entry and one node less.
+  const auto shifted = [&](const std::string& key, long value) {
+    return with_feedforward_value(with_feedforward_value(u, key, std::to_string(value)), "nodes",
+                                  std::to_string(nodes - 1));
+  };
+  // The sample grid's nodes, the second one moved below the first.
+  std::string unsorted = s;
+  {
+    const auto p = unsorted.find("\nnodes_um = [");
+    REQUIRE(p != std::string::npos);
+    const auto c1 = unsorted.find(',', p), c2 = unsorted.find(',', c1 + 1);
+    unsorted.replace(c1 + 1, c2 - c1 - 1, " -5.0");
+  }
+  struct Case {
+    std::string label, text, message;
+  };
+  const std::vector<Case> cases = {
+      {"one more entry in the rest before", shifted("rest_before", rb + 1),
+       "tuned.toml: tuned config: feedforward.rest_before = " + std::to_string(rb + 1) +
+           " but the master x of the trajectory triangle (6107 samples) leaves its start at "
+           "sample " +
+           std::to_string(rb) + ": expected rest_before = " + std::to_string(rb)},
+      {"one more entry in the rest after", shifted("rest_after", ra + 1),
+       "tuned.toml: tuned config: feedforward.rest_after = " + std::to_string(ra + 1) +
+           " but the master x of the trajectory triangle (6107 samples) rests at its end for the "
+           "last " +
+           std::to_string(ra) + " samples: expected rest_after = " + std::to_string(ra)},
+      {"nodes not increasing", unsorted,
+       "feedforward.nodes_um: sample grid: node 1 = -5 µm is not beyond node 0"},
+      {"no end position", with_feedforward_value(u, "master_end_um", ""),
+       "feedforward.master_end_um: expected the master's end position [µm] with learning.ends = "
+       "\"time\": the rests act by it"},
+      {"an end position the trajectory does not have",
+       with_feedforward_value(u, "master_end_um", "12345.5"),
+       "tuned.toml: tuned config: feedforward.master_end_um = 12345.5 but the master x of the "
+       "trajectory triangle ends at"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.label);
+    const std::string path = dir + "/tuned.toml";
+    test::write_text(path, c.text);
+    const auto r = test::run_cli("export " + q(path) + " --out " + q(dir + "/out"));
+    CHECK(r.status == 1);
+    CHECK_THAT(r.err, Contains("pdilc: ") && Contains(c.message));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(!fs::exists(dir + "/out"));
+  }
+  // The hybrid tables themselves export (the refusal of tables with rests is gone).
+  for (const std::string& text : {u, s}) {
+    test::write_text(dir + "/good.toml", text);
+    const auto r = test::run_cli("export " + q(dir + "/good.toml") + " --out " + q(dir + "/ok"));
+    INFO(r.err);
+    CHECK(r.status == 0);
   }
 }

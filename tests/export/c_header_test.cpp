@@ -13,6 +13,7 @@
 
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/number_text.hpp"
+#include "pdilc/compare/time_scaling.hpp"
 #include "pdilc/export/export_files.hpp"
 #include "pdilc/sim/position_grid.hpp"
 #include "tests/export/export_test_support.hpp"
@@ -115,100 +116,176 @@ std::size_t count_mismatches(const std::vector<double>& got, const std::vector<d
 
 }  // namespace
 
-TEST_CASE("C header: the PDILC lookup reproduces the simulator's feedforward exactly",
+namespace {
+
+// Positions [unit] of one trajectory for the header's controller: the master's commanded
+// position (what trial_step and the master's lookup get) and the slave's lookup position.
+struct Lookups {
+  std::string label;
+  std::vector<double> cmd, slave;
+};
+
+// The feedforward pdilc applies at every sample k of `lk` (TunedConfig::table_view with the
+// rests found on the commanded master position the header sees, p * f [um]), in the header's
+// table unit.
+std::vector<double> pdilc_values(const TunedConfig& config, const Lookups& lk, double f, bool par) {
+  // Serial: the tables are position offsets, exported divided by f; pdilc's lookup runs on the
+  // exported tables (interpolation in the unit of the table).
+  TunedConfig c = config;
+  if (!par)
+    for (auto& t : c.feedforward)
+      for (double& v : t) v /= f;
+  const int m = c.learning.master;
+  const std::size_t n = lk.cmd.size();
+  std::vector<double> cmd_um(n), slave_um(n), out;
+  for (std::size_t k = 0; k < n; ++k) cmd_um[k] = lk.cmd[k] * f, slave_um[k] = lk.slave[k] * f;
+  const PositionTable view[2] = {c.table_view(0, cmd_um), c.table_view(1, cmd_um)};
+  for (std::size_t k = 0; k < n; ++k)
+    for (int a = 0; a < 2; ++a) {
+      out.push_back(view[a].at(k, a == m ? cmd_um[k] : slave_um[k]));
+    }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("C header: PDILC's hybrid table reproduces the simulator's feedforward exactly",
           "[export][c]") {
   if (!have_command("gcc") || !have_command("g++")) {
     WARN("gcc/g++ not found: the C header test cannot run (install gcc)");
     return;
   }
-  const auto arch = GENERATE(Architecture::parallel, Architecture::serial);
+  // The sample grid at the commanded position and the uniform grid at the measured one, both
+  // with their rests in time; and the paper-literal (pinned) table.
+  struct Variant {
+    Architecture arch;
+    PdilcIndex index;
+    PdilcEnds ends;
+  };
+  const auto v = GENERATE(Variant{Architecture::parallel, PdilcIndex::commanded, PdilcEnds::time},
+                          Variant{Architecture::serial, PdilcIndex::commanded, PdilcEnds::time},
+                          Variant{Architecture::parallel, PdilcIndex::measured, PdilcEnds::time},
+                          Variant{Architecture::parallel, PdilcIndex::measured, PdilcEnds::pinned});
   const auto units = GENERATE(MachineUnits::um, MachineUnits::mm, MachineUnits::inch);
-  INFO(to_string(arch) << ", " << to_string(units));
-  const test::LearnedCase& lc = test::learned_case(ControllerKind::pdilc, arch);
+  INFO(to_string(v.arch) << ", " << to_string(v.index) << ", " << to_string(v.ends) << ", "
+                         << to_string(units));
+  const test::LearnedCase& lc = test::learned_case(ControllerKind::pdilc, v.arch, v.index, v.ends);
   const TunedConfig& c = lc.config;
+  REQUIRE(c.grid.sample_grid() == (v.index == PdilcIndex::commanded));
+  REQUIRE((c.rest_before > 0 && c.rest_after > 0) == (v.ends == PdilcEnds::time));
   const PositionGrid& g = c.grid;
   const double f = um_per_unit(units);
-  const bool par = arch == Architecture::parallel;
+  const bool par = v.arch == Architecture::parallel;
   const std::string dir = test::export_scratch("c_pdilc");
   export_header(c, units, dir);
 
-  // Master positions [um] the simulator used in the last trial: the master's table is looked up
-  // at its reference, the slave's at the measured master position (learning_run.cpp).
-  const int m = c.learning.master, s = 1 - m;
-  const std::vector<double>& master_ref = m == 0 ? lc.trajectory.x : lc.trajectory.y;
-  const std::vector<double>& master_meas = m == 0 ? lc.run.last.x.y : lc.run.last.y.y;
-  // And probe positions: on every 97th node, inside cells, just below and above nodes, below and
-  // above the grid, far away.
-  std::vector<double> probes;
-  for (std::size_t i = 0; i < g.nodes; i += 97) {
-    const double xi = g.node(i);
-    for (double frac : {0.0, 0.5, 0.999, 1e-12, -1e-6, 1.0 - 1e-6})
-      probes.push_back(xi + frac * g.dx);
-  }
-  for (double v :
-       {g.x0 - 5 * g.dx, g.x0 - 1e-3, g.x0, g.node(g.nodes - 1), g.node(g.nodes - 1) + 0.5 * g.dx,
-        g.node(g.nodes - 1) + 10 * g.dx, 1e9, -1e9, 0.0})
-    probes.push_back(v);
-  // Everything in the header's position unit: p = x_um / f; the header converts back with
-  // p * f, and the reference below looks the same p * f up on the simulator's grid.
+  const int m = c.learning.master;
+  const bool slave_cmd = v.index == PdilcIndex::commanded;
   const auto to_unit = [&](const std::vector<double>& um) {
     std::vector<double> out(um.size());
     for (std::size_t i = 0; i < um.size(); ++i) out[i] = um[i] / f;
     return out;
   };
-  const std::vector<double> p_ref = to_unit(master_ref), p_meas = to_unit(master_meas),
-                            p_probe = to_unit(probes);
+  // The tuned trajectory with the master positions of the tuned run's last trial, and the same
+  // path at 0.8x and 1.25x the speed (a feed override: longer and shorter rests, the nodes
+  // passed between samples), the slave looking up at a measured position that lags the
+  // commanded one by up to 0.2 µm.
+  std::vector<Lookups> runs;
+  {
+    const std::vector<double>& ref = m == 0 ? lc.trajectory.x : lc.trajectory.y;
+    const std::vector<double>& meas = m == 0 ? lc.run.last.x.y : lc.run.last.y.y;
+    runs.push_back({"tuned", to_unit(ref), to_unit(slave_cmd ? ref : meas)});
+  }
+  for (double factor : {0.8, 1.25}) {
+    const Trajectory tr = scale_trajectory_time(lc.trajectory, factor);
+    const std::vector<double>& ref = m == 0 ? tr.x : tr.y;
+    std::vector<double> meas(ref.size());
+    for (std::size_t k = 0; k < ref.size(); ++k)
+      meas[k] = ref[k] - 0.2 * std::sin(0.01 * static_cast<double>(k)) * std::sin(0.01 * k);
+    runs.push_back({"x" + std::to_string(factor), to_unit(ref), to_unit(slave_cmd ? ref : meas)});
+  }
+  // And stateless probes in the node range (k_start = rest_before, no arrival): on every 97th
+  // node, inside cells, just below and above nodes, below and above the grid, far away.
+  std::vector<double> probes;
+  for (std::size_t i = 0; i < g.nodes; i += 97) {
+    const double xi = g.node(i);
+    const double next = i + 1 < g.nodes ? g.node(i + 1) : xi + g.dx;
+    for (double frac : {0.0, 0.5, 0.999, 1e-12, -1e-6, 1.0 - 1e-6})
+      probes.push_back(xi + frac * (next - xi));
+  }
+  for (double x :
+       {g.node(0) - 5 * g.dx, g.node(0) - 1e-3, g.node(0), g.node(g.nodes - 1),
+        g.node(g.nodes - 1) + 0.5 * g.dx, g.node(g.nodes - 1) + 10 * g.dx, 1e9, -1e9, 0.0})
+    probes.push_back(x);
+  const std::vector<double> p_probe = to_unit(probes);
+  const long k_probe = static_cast<long>(c.rest_before) + 5;
+
   std::ostringstream prog;
-  prog << "#include <stdio.h>\n#include \"hdr.h\"\n"
-       << c_array("double", "p_ref", p_ref) << c_array("double", "p_meas", p_meas)
-       << c_array("double", "p_probe", p_probe) << "#define COUNT(a) (sizeof(a) / sizeof((a)[0]))\n"
-       << "int main(void) {\n  size_t i;\n"
-       << "  for (i = 0; i < COUNT(p_ref); ++i) printf(\"%.17g\\n\", hdr_ff_" << Stage::axis_name(m)
-       << "_at(p_ref[i]));\n"
-       << "  for (i = 0; i < COUNT(p_meas); ++i) printf(\"%.17g\\n\", hdr_ff_"
-       << Stage::axis_name(s) << "_at(p_meas[i]));\n"
-       << "  for (i = 0; i < COUNT(p_probe); ++i) printf(\"%.17g %.17g\\n\", "
-          "hdr_ff_x_at(p_probe[i]), hdr_ff_y_at(p_probe[i]));\n"
+  prog << "#include <stdio.h>\n#include \"hdr.h\"\n";
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    prog << c_array("double", "cmd" + std::to_string(r), runs[r].cmd)
+         << c_array("double", "slave" + std::to_string(r), runs[r].slave);
+  prog << c_array("double", "p_probe", p_probe) << "#define COUNT(a) (sizeof(a) / sizeof((a)[0]))\n"
+       << "int main(void) {\n  size_t i;\n  struct hdr_ff_trial t;\n";
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const std::string R = std::to_string(r);
+    // x first, then y, per sample.
+    prog << "  hdr_ff_trial_begin(&t);\n"
+         << "  for (i = 0; i < COUNT(cmd" << R << "); ++i) {\n"
+         << "    hdr_ff_trial_step(&t, cmd" << R << "[i]);\n"
+         << "    printf(\"%.17g %.17g\\n\", hdr_ff_x_at(&t, " << (m == 0 ? "cmd" : "slave") << R
+         << "[i]), hdr_ff_y_at(&t, " << (m == 1 ? "cmd" : "slave") << R << "[i]));\n"
+         << "  }\n";
+  }
+  prog << "  for (i = 0; i < COUNT(p_probe); ++i) printf(\"%.17g %.17g\\n\", "
+       << "hdr_ff_value(hdr_ff_x, " << k_probe << ", " << c.rest_before << ", -1, p_probe[i]), "
+       << "hdr_ff_value(hdr_ff_y, " << k_probe << ", " << c.rest_before << ", -1, p_probe[i]));\n"
        << "  return 0;\n}\n";
   const std::vector<double> all = compile_and_run(dir, prog.str());
-  const std::size_t n = master_ref.size();
-  REQUIRE(all.size() == 2 * n + 2 * probes.size());
-  // The feedforward the simulator applied in the last trial (as the header's unit expresses it).
-  const auto in_unit = [&](double v) { return par ? v : v / f; };
-  const std::vector<double>& applied_m = m == 0 ? lc.run.last.x.l : lc.run.last.y.l;
-  const std::vector<double>& applied_s = m == 0 ? lc.run.last.y.l : lc.run.last.x.l;
-  REQUIRE(applied_m.size() == n);
-  std::vector<double> want_m(n), want_s(n);
-  for (std::size_t k = 0; k < n; ++k)
-    want_m[k] = in_unit(applied_m[k]), want_s[k] = in_unit(applied_s[k]);
-  if (units == MachineUnits::um) {
-    // um: the header sees the simulator's very positions, so it must reproduce the time signal
-    // the simulator applied sample by sample.
-    CHECK(count_mismatches({all.begin(), all.begin() + n}, want_m) == 0);
-    CHECK(count_mismatches({all.begin() + n, all.begin() + 2 * n}, want_s) == 0);
+  std::size_t expected = 2 * probes.size();
+  for (const auto& r : runs) expected += 2 * r.cmd.size();
+  REQUIRE(all.size() == expected);
+  std::size_t at = 0;
+  for (const auto& r : runs) {
+    INFO("trajectory " << r.label);
+    const std::vector<double> want = pdilc_values(c, r, f, par);
+    const std::vector<double> got(all.begin() + at, all.begin() + at + want.size());
+    at += want.size();
+    CHECK(count_mismatches(got, want) == 0);
+    if (r.label == "tuned" && units == MachineUnits::um) {
+      // um: the header sees the simulator's very positions, so it must reproduce the learned
+      // signal the simulator applied in the tuned run's last trial, sample by sample.
+      const std::vector<double>& lx = lc.run.last.x.l;
+      const std::vector<double>& ly = lc.run.last.y.l;
+      std::vector<double> applied;
+      for (std::size_t k = 0; k < lx.size(); ++k)
+        applied.push_back(lx[k]), applied.push_back(ly[k]);
+      CHECK(count_mismatches(got, applied) == 0);
+    }
   }
-  // Every unit: lookup_position_table (the simulator's lookup) at the position the header sees,
-  // p * f [um].
-  const auto reference = [&](int axis, const std::vector<double>& p) {
-    std::vector<double> x_um(p.size()), out(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) x_um[i] = p[i] * f;
-    lookup_position_table(g, c.feedforward[axis].data(), x_um.data(), p.size(), out.data());
-    for (double& v : out) v = in_unit(v);
-    return out;
-  };
-  CHECK(count_mismatches({all.begin(), all.begin() + n}, reference(m, p_ref)) == 0);
-  CHECK(count_mismatches({all.begin() + n, all.begin() + 2 * n}, reference(s, p_meas)) == 0);
-  std::vector<double> probe_x, probe_y;
-  for (std::size_t i = 0; i < probes.size(); ++i) {
-    probe_x.push_back(all[2 * n + 2 * i]);
-    probe_y.push_back(all[2 * n + 2 * i + 1]);
-  }
-  CHECK(count_mismatches(probe_x, reference(0, p_probe)) == 0);
-  CHECK(count_mismatches(probe_y, reference(1, p_probe)) == 0);
-  // The probes really exercise the clamping: below the grid is node 0, above it the last node.
+  // The probes: PositionTable::at in the node range at the position the header sees, p * f.
+  TunedConfig scaled = c;  // the exported tables (serial: divided by f)
+  if (!par)
+    for (auto& t : scaled.feedforward)
+      for (double& val : t) val /= f;
+  std::vector<double> want_probe;
+  for (std::size_t i = 0; i < probes.size(); ++i)
+    for (int a = 0; a < 2; ++a) {
+      PositionTable t = scaled.table_view(a, lc.trajectory.size());
+      t.k_end = PositionTable::kNever;
+      want_probe.push_back(t.at(static_cast<std::size_t>(k_probe), p_probe[i] * f));
+    }
+  const std::vector<double> got_probe(all.begin() + at, all.end());
+  CHECK(count_mismatches(got_probe, want_probe) == 0);
+  // The probes really exercise the clamping: 1e9 um is above the grid (its last node), -1e9 um
+  // below it (node 0).
   const std::size_t last = probes.size();
-  CHECK(probe_x[last - 3] == in_unit(c.feedforward[0].back()));   // 1e9 um: above
-  CHECK(probe_x[last - 2] == in_unit(c.feedforward[0].front()));  // -1e9 um: below
+  const auto node_value = [&](std::size_t i) {
+    const double val = c.feedforward[0][c.rest_before + i];
+    return par ? val : val / f;
+  };
+  CHECK(got_probe[2 * (last - 3)] == node_value(g.nodes - 1));
+  CHECK(got_probe[2 * (last - 2)] == node_value(0));
 }
 
 TEST_CASE("C header: the TDILC accessor reproduces the simulator's feedforward exactly",

@@ -45,7 +45,11 @@ struct LearnedCase {
   TunedConfig config;
 };
 
-inline LearnedCase make_learned_case(ControllerKind kind, Architecture arch, int iterations = 3) {
+// PDILC with `index` (commanded: the sample grid; measured: the uniform grid) and `ends` (time:
+// the hybrid table; pinned: the paper-literal one).
+inline LearnedCase make_learned_case(ControllerKind kind, Architecture arch, int iterations = 3,
+                                     PdilcIndex index = PdilcIndex::commanded,
+                                     PdilcEnds ends = PdilcEnds::time) {
   LearnedCase lc;
   const Stage stage = builtin_paper_stage();
   lc.trajectory = make_trajectory("triangle", stage.ts_s);
@@ -53,6 +57,8 @@ inline LearnedCase make_learned_case(ControllerKind kind, Architecture arch, int
   s.controller = kind;
   s.architecture = arch;
   s.iterations = iterations;
+  s.index = index;
+  s.ends = ends;
   if (arch == Architecture::serial) s.q = QFilterSpec::parse("forget:0.99");
   lc.setup = resolve_learning(stage, lc.trajectory, s);
   const TrialRunner runner(stage, lc.trajectory, Integrator::exact);
@@ -70,17 +76,23 @@ inline LearnedCase make_learned_case(ControllerKind kind, Architecture arch, int
   return lc;
 }
 
-// The learning runs are the slow part: one per (kind, architecture) per process.
-inline const LearnedCase& learned_case(ControllerKind kind, Architecture arch) {
-  static std::map<std::pair<int, int>, LearnedCase> cache;
-  const auto key = std::make_pair(static_cast<int>(kind), static_cast<int>(arch));
+// The learning runs are the slow part: one per (kind, architecture, index, ends) per process.
+inline const LearnedCase& learned_case(ControllerKind kind, Architecture arch,
+                                       PdilcIndex index = PdilcIndex::commanded,
+                                       PdilcEnds ends = PdilcEnds::time) {
+  static std::map<std::tuple<int, int, int, int>, LearnedCase> cache;
+  const auto key = std::make_tuple(static_cast<int>(kind), static_cast<int>(arch),
+                                   static_cast<int>(index), static_cast<int>(ends));
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, make_learned_case(kind, arch)).first;
+  if (it == cache.end())
+    it = cache.emplace(key, make_learned_case(kind, arch, 3, index, ends)).first;
   return it->second;
 }
 
-inline const TunedConfig& learned_config(ControllerKind kind, Architecture arch) {
-  return learned_case(kind, arch).config;
+inline const TunedConfig& learned_config(ControllerKind kind, Architecture arch,
+                                         PdilcIndex index = PdilcIndex::commanded,
+                                         PdilcEnds ends = PdilcEnds::time) {
+  return learned_case(kind, arch, index, ends).config;
 }
 
 // The demo's tuned PDILC config as the README reports it (`pdilc demo`, section 3: contour RMS
@@ -108,6 +120,9 @@ inline TunedConfig make_demo_tuned_config() {
   s.lead = 1;
   s.iterations = 100;
   s.dx_um = 0.030160000000023501;
+  // The demo's tune of that run: the paper-literal table at the measured master position.
+  s.ends = PdilcEnds::pinned;
+  s.index = PdilcIndex::measured;
   const LearningSetup setup = resolve_learning(stage, tr, s);
   const TrialRunner runner(stage, tr, Integrator::exact);
   RunOptions ro;
@@ -154,6 +169,38 @@ inline TunedConfig make_short_tdilc_config(const std::string& csv) {
   TunedConfig c = make_tuned_config(stage, tr, s, setup, run);
   c.created = "2024-01-02T03:04:05Z";
   c.notes = "short TDILC test config";
+  c.baseline_rms_contour = run.history.front().rms_contour;
+  c.certificate[0] = {0.9, 0.95, 0.97};
+  c.certificate[1] = {0.9, 0.95, 0.97};
+  return c;
+}
+
+// A PDILC config (parallel) on the short triangle read from a CSV file, as
+// make_short_tdilc_config: with its rests in time, on the sample grid (index commanded) or on
+// the uniform grid (index measured), so that a HAL trial of it takes under two seconds.
+inline TunedConfig make_short_pdilc_config(const std::string& csv, PdilcIndex index) {
+  const Stage stage = builtin_paper_stage();
+  const Trajectory tri = short_triangle(stage);
+  std::string text = "t,x,y\n";
+  char buf[96];
+  for (std::size_t k = 0; k < tri.size(); ++k) {
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g\n", tri.t[k], tri.x[k], tri.y[k]);
+    text += buf;
+  }
+  write_file_atomic(csv, text);
+  const Trajectory tr = make_trajectory(csv, stage.ts_s);
+  LearningSettings s;
+  s.controller = ControllerKind::pdilc;
+  s.architecture = Architecture::parallel;
+  s.index = index;
+  s.q = QFilterSpec::parse("forget:0.99");
+  s.iterations = 30;
+  const LearningSetup setup = resolve_learning(stage, tr, s);
+  const TrialRunner runner(stage, tr, Integrator::exact);
+  const LearningRun run = run_learning(runner, setup);
+  TunedConfig c = make_tuned_config(stage, tr, s, setup, run);
+  c.created = "2024-01-02T03:04:05Z";
+  c.notes = "short PDILC test config";
   c.baseline_rms_contour = run.history.front().rms_contour;
   c.certificate[0] = {0.9, 0.95, 0.97};
   c.certificate[1] = {0.9, 0.95, 0.97};

@@ -159,7 +159,13 @@ void check_session(const TunedConfig& c, const std::string& label) {
   CHECK_THAT(pins.at(name + "-ff.enable"), Contains("<== " + name + "-ff-enable"));
   if (x.position_indexed()) {
     CHECK_THAT(pins.at(name + "-ff.master-cmd"), Contains("<== x-pos-cmd"));
-    CHECK_THAT(pins.at(name + "-ff.master-pos"), Contains("<== x-pos-fb"));
+    // The measured master position only where the slave looks its table up there.
+    if (x.index == PdilcIndex::measured)
+      CHECK_THAT(pins.at(name + "-ff.master-pos"), Contains("<== x-pos-fb"));
+    else
+      CHECK(pins.count(name + "-ff.master-pos") == 0);
+    for (const char* pin : {"-ff.sample", "-ff.left-start", "-ff.arrived"})
+      CHECK(pins.count(name + pin) == 1);
   } else {
     CHECK(pins.count(name + "-ff.sample") == 1);
   }
@@ -295,7 +301,10 @@ TEST_CASE("LinuxCNC halrun loads the exported INI and HAL files and reads the ga
   check_session(tdilc, "TDILC, parallel, y limited to 7.5");
   check_session(test::learned_config(ControllerKind::tdilc, Architecture::serial), "TDILC, serial");
   check_session(test::learned_config(ControllerKind::pdilc, Architecture::parallel),
-                "PDILC, parallel");
+                "PDILC, parallel, index commanded");
+  check_session(
+      test::learned_config(ControllerKind::pdilc, Architecture::serial, PdilcIndex::measured),
+      "PDILC, serial, index measured");
   // The exported gains in LinuxCNC's pid give pdilc's PID output, period by period.
   check_pid_output(test::learned_config(ControllerKind::pdilc, Architecture::parallel));
 }

@@ -2,11 +2,13 @@
 // element: bit for bit in um (no conversion), and in mm/inch equal to the documented conversion,
 // which is itself checked against physics (the same PID output and learning update in either
 // unit system).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "pdilc/base/atomic_file.hpp"
+#include "pdilc/compare/time_scaling.hpp"
 #include "pdilc/export/export_files.hpp"
 #include "pdilc/export/export_json.hpp"
 #include "tests/export/export_test_support.hpp"
@@ -38,10 +40,12 @@ double conv(double v, double f, int n) {
 void check_document(const TunedConfig& c, MachineUnits units, const json& j) {
   const double f = um_per_unit(units);
   const bool pd = c.learning.controller == ControllerKind::pdilc;
+  // The learning step: Δx on the uniform grid (a length), Ts otherwise.
+  const bool len = pd && !c.grid.sample_grid();
   const bool par = c.learning.architecture == Architecture::parallel;
   const int s = par ? 0 : -1;
   CHECK(j.at("schema") == "pdilc-controller-export");
-  CHECK(j.at("schema_version") == 1);
+  CHECK(j.at("schema_version") == 2);
   CHECK(j.at("source").at("created") == c.created);
   CHECK(j.at("source").at("notes") == c.notes);
   CHECK(j.at("source").at("kind") == "pdilc-tuned-config");
@@ -59,7 +63,7 @@ void check_document(const TunedConfig& c, MachineUnits units, const json& j) {
   CHECK(L.at("lead").get<int>() == c.learning.lead);
   CHECK(L.at("iterations").get<int>() == c.learning.iterations);
   CHECK(L.at("master") == (c.learning.master == 0 ? "x" : "y"));
-  CHECK(L.at("step").at("value").get<double>() == (pd ? conv(c.grid.dx, f, -1) : c.stage.ts_s));
+  CHECK(L.at("step").at("value").get<double>() == (len ? conv(c.grid.dx, f, -1) : c.stage.ts_s));
   const json& ff = j.at("feedforward");
   CHECK(ff.at("index") == (pd ? "master_position" : "time"));
   CHECK(ff.at("size").get<std::size_t>() == c.feedforward[0].size());
@@ -70,6 +74,29 @@ void check_document(const TunedConfig& c, MachineUnits units, const json& j) {
     CHECK(g.at("nodes").get<std::size_t>() == c.grid.nodes);
     CHECK(g.at("x0").get<double>() == conv(c.grid.x0, f, -1));
     CHECK(g.at("dx").get<double>() == conv(c.grid.dx, f, -1));
+    CHECK(g.at("kind") == (c.grid.sample_grid() ? "samples" : "uniform"));
+    if (c.grid.sample_grid()) {
+      CHECK(g.at("positions_um").get<std::vector<double>>() == c.grid.positions);
+      const auto pos = g.at("positions").get<std::vector<double>>();
+      REQUIRE(pos.size() == c.grid.nodes);
+      std::size_t off = 0;
+      for (std::size_t i = 0; i < pos.size(); ++i)
+        off += pos[i] != conv(c.grid.positions[i], f, -1);
+      CHECK(off == 0);
+    }
+    const json& lay = ff.at("layout");
+    CHECK(lay.at("rest_before").get<std::size_t>() == c.rest_before);
+    CHECK(lay.at("nodes").get<std::size_t>() == c.grid.nodes);
+    CHECK(lay.at("rest_after").get<std::size_t>() == c.rest_after);
+    CHECK(lay.at("ends") == to_string(c.learning.ends));
+    const json& arr = ff.at("arrival");
+    CHECK(arr.at("start_um").get<double>() == c.master_start_um);
+    CHECK(arr.at("end_um").get<double>() == c.master_end_um);
+    CHECK(arr.at("tolerance_um").get<double>() ==
+          1e-9 * std::max(1.0, c.master_end_um - c.master_start_um));
+    CHECK(arr.at("start").get<double>() == conv(c.master_start_um, f, -1));
+    CHECK(arr.at("end").get<double>() == conv(c.master_end_um, f, -1));
+    CHECK(ff.at("slave_index") == to_string(c.learning.index));
   } else {
     CHECK(ff.at("ts_s").get<double>() == c.stage.ts_s);
   }
@@ -85,11 +112,11 @@ void check_document(const TunedConfig& c, MachineUnits units, const json& j) {
     CHECK(p.at("u_limit").is_null() == !m.u_limit);
     if (m.u_limit) CHECK(p.at("u_limit").get<double>() == *m.u_limit);
     const json& l = L.at("axes").at(ax);
-    const double step = pd ? c.grid.dx : c.stage.ts_s;
+    const double step = len ? c.grid.dx : c.stage.ts_s;
     const LearningCoefficients ab = LearningCoefficients::from(m.learning, step);
     CHECK(l.at("kp").get<double>() == conv(m.learning.kp, f, 1 + s));
-    CHECK(l.at("ki").get<double>() == conv(m.learning.ki, f, (pd ? 2 : 1) + s));
-    CHECK(l.at("kd").get<double>() == conv(m.learning.kd, f, (pd ? 0 : 1) + s));
+    CHECK(l.at("ki").get<double>() == conv(m.learning.ki, f, (len ? 2 : 1) + s));
+    CHECK(l.at("kd").get<double>() == conv(m.learning.kd, f, (len ? 0 : 1) + s));
     CHECK(l.at("a").get<double>() == conv(ab.a, f, 1 + s));
     CHECK(l.at("b").get<double>() == conv(ab.b, f, 1 + s));
     const json& table = ff.at("tables").at(ax);
@@ -115,7 +142,10 @@ TEST_CASE("export JSON round trip: every value and table element equals the conf
   const auto kind = GENERATE(ControllerKind::tdilc, ControllerKind::pdilc);
   const auto arch = GENERATE(Architecture::parallel, Architecture::serial);
   const auto units = GENERATE(MachineUnits::um, MachineUnits::mm, MachineUnits::inch);
-  const TunedConfig& c = test::learned_config(kind, arch);
+  // PDILC: the sample grid (index commanded) and the uniform grid (index measured).
+  const auto index = GENERATE(PdilcIndex::commanded, PdilcIndex::measured);
+  if (kind == ControllerKind::tdilc && index == PdilcIndex::measured) return;
+  const TunedConfig& c = test::learned_config(kind, arch, index);
   // The learned tables are not trivial: the run learned something.
   REQUIRE(std::abs(c.feedforward[1][c.feedforward[1].size() / 2]) > 0.0);
   const json j = write_and_read(c, units, test::export_scratch("json"));
@@ -140,7 +170,7 @@ TEST_CASE("export units: converted gains give the same controller output in mach
   const auto kind = GENERATE(ControllerKind::tdilc, ControllerKind::pdilc);
   const auto arch = GENERATE(Architecture::parallel, Architecture::serial);
   const TunedConfig& c = test::learned_config(kind, arch);
-  const bool pd = kind == ControllerKind::pdilc;
+  const bool pd = kind == ControllerKind::pdilc && !c.grid.sample_grid();  // h = Δx
   for (MachineUnits u : {MachineUnits::mm, MachineUnits::inch}) {
     const double f = um_per_unit(u);
     const ExportedController x = make_exported_controller(c, u, "t.toml");
@@ -174,5 +204,97 @@ TEST_CASE("export units: converted gains give the same controller output in mach
       const double expected = arch == Architecture::parallel ? dl_native : dl_native / f;
       CHECK(dl_unit == Approx(expected).epsilon(1e-12).margin(1e-15));
     }
+  }
+}
+
+TEST_CASE("a lookup written from the JSON alone is pdilc's, also under a feed override",
+          "[export][json]") {
+  // The document's own numbers (layout, grid, arrival rule in its µm fields; the parallel
+  // architecture's tables, which no unit changes) and its rule, written out here, against
+  // TunedConfig::table_view at every sample of the tuned trajectory and of the same path at 0.8x
+  // and 1.25x the speed.
+  const auto index = GENERATE(PdilcIndex::commanded, PdilcIndex::measured);
+  const auto units = GENERATE(MachineUnits::um, MachineUnits::mm);
+  INFO("index " << to_string(index) << ", " << to_string(units));
+  const test::LearnedCase& lc =
+      test::learned_case(ControllerKind::pdilc, Architecture::parallel, index);
+  const TunedConfig& c = lc.config;
+  const json j = write_and_read(c, units, test::export_scratch("json_lookup"));
+  const json& ff = j.at("feedforward");
+  const double f = j.at("units").at("um_per_position_unit").get<double>();
+  const auto rb = ff.at("layout").at("rest_before").get<std::size_t>();
+  const auto nodes = ff.at("layout").at("nodes").get<std::size_t>();
+  const auto ra = ff.at("layout").at("rest_after").get<std::size_t>();
+  const bool samples = ff.at("grid").at("kind") == "samples";
+  const double x0 = ff.at("grid").at("x0_um").get<double>();
+  const double dx = ff.at("grid").at("dx_um").get<double>();
+  const std::vector<double> pos =
+      samples ? ff.at("grid").at("positions_um").get<std::vector<double>>() : std::vector<double>{};
+  const double start = ff.at("arrival").at("start_um").get<double>();
+  const double end = ff.at("arrival").at("end_um").get<double>();
+  const double tol = ff.at("arrival").at("tolerance_um").get<double>();
+  const std::vector<double> table[2] = {ff.at("tables").at("x").get<std::vector<double>>(),
+                                        ff.at("tables").at("y").get<std::vector<double>>()};
+  REQUIRE(rb > 0);
+  REQUIRE(ra > 0);
+  REQUIRE(table[0].size() == rb + nodes + ra);
+  const int m = c.learning.master;
+  const std::string mx = Stage::axis_name(m);
+  const bool slave_cmd = ff.at("lookup_position").at(Stage::axis_name(1 - m)) == "commanded";
+  CHECK(ff.at("lookup_position").at(mx) == "commanded");
+  CHECK(slave_cmd == (index == PdilcIndex::commanded));
+  const auto value = [&](int a, long k, long ks, long ke, double p_um) {
+    std::size_t e;
+    if (ks < 0 || k < ks) {
+      e = std::min<std::size_t>(k, rb - 1);
+    } else if (ke >= 0 && k >= ke) {
+      e = rb + nodes + std::min<std::size_t>(k - ke, ra - 1);
+    } else {
+      std::size_t cell = 0;
+      if (samples) {
+        const auto it = std::upper_bound(pos.begin(), pos.end(), p_um);
+        cell = it == pos.begin() ? 0 : static_cast<std::size_t>(it - pos.begin()) - 1;
+      } else {
+        const double cl = std::floor((p_um - x0) / dx + 1e-9);
+        cell = cl > 0.0 ? std::min<std::size_t>(static_cast<std::size_t>(cl), nodes - 1) : 0;
+      }
+      e = rb + cell;
+      if (samples && cell + 1 < nodes && p_um > pos[cell]) {
+        const double w = std::min(1.0, (p_um - pos[cell]) / (pos[cell + 1] - pos[cell]));
+        return (1.0 - w) * table[a][e] + w * table[a][e + 1];
+      }
+    }
+    return table[a][e];
+  };
+  for (double factor : {1.0, 0.8, 1.25}) {
+    INFO("speed x" << factor);
+    const Trajectory tr = scale_trajectory_time(lc.trajectory, factor);
+    // The positions a controller in `units` sees, back in µm as the document's rule says.
+    std::vector<double> ref(tr.size()), slave(tr.size());
+    const std::vector<double>& r_um = m == 0 ? tr.x : tr.y;
+    for (std::size_t k = 0; k < tr.size(); ++k) {
+      ref[k] = r_um[k] / f * f;
+      const double lag =
+          slave_cmd ? 0.0 : 0.2 * std::pow(std::sin(0.01 * static_cast<double>(k)), 2);
+      slave[k] = (r_um[k] - lag) / f * f;
+    }
+    const PositionTable view[2] = {c.table_view(0, ref), c.table_view(1, ref)};
+    long ks = -1, ke = -1;
+    std::size_t bad = 0;
+    for (std::size_t k = 0; k < ref.size(); ++k) {
+      const long kk = static_cast<long>(k);
+      if (ks < 0) {
+        if (kk >= 1 && std::abs(ref[k] - start) > tol) ks = kk;
+      } else if (ke < 0 && std::abs(ref[k] - end) <= tol) {
+        ke = kk;
+      }
+      for (int a = 0; a < 2; ++a) {
+        const double p = a == m ? ref[k] : slave[k];
+        if (value(a, kk, ks, ke, p) != view[a].at(k, p)) ++bad;
+      }
+    }
+    CHECK(bad == 0);
+    CHECK(ks > 0);
+    CHECK(ke > ks);
   }
 }

@@ -245,3 +245,62 @@ TEST_CASE("a stage the exact simulation cannot represent gets no check, and the 
                                 "rebuilt: ") &&
                            Contains("moved_away.csv: cannot open file"));
 }
+
+TEST_CASE("PDILC's hybrid table in LinuxCNC's HAL is pdilc's, on both grids and index kinds",
+          "[export][linuxcnc][halrun]") {
+  // Short trajectories (1.6 s of servo periods each): the rests in time on the sample grid at
+  // the commanded master position (the default), and on the uniform grid at the measured one.
+  test::require_linuxcnc();
+  for (PdilcIndex index : {PdilcIndex::commanded, PdilcIndex::measured}) {
+    INFO("index " << to_string(index));
+    const std::string dir =
+        test::export_scratch(std::string("hal_check_pdilc_") + to_string(index));
+    const TunedConfig c = test::make_short_pdilc_config(dir + "/short_triangle.csv", index);
+    REQUIRE(c.rest_before > 0);
+    REQUIRE(c.rest_after > 0);
+    REQUIRE(c.grid.sample_grid() == (index == PdilcIndex::commanded));
+    const std::string cfg = dir + "/short.toml";
+    write_tuned_config(cfg, c);
+    const std::string out = dir + "/out";
+    {
+      test::RtapiReaper reaper;
+      const auto r = test::run_cli("export " + q(cfg) + " --format linuxcnc --out " + q(out) +
+                                   " --check-linuxcnc --json --reset-hal");
+      INFO(r.out << r.err);
+      REQUIRE(r.status == 0);
+      const auto j = nlohmann::json::parse(r.out);
+      CHECK(j["samples"].get<std::size_t>() == tuned_config_trajectory(c).size());
+      CHECK(j["max_rel_diff"].get<double>() <= 1e-9);
+      CHECK(j["passed"].get<bool>());
+      for (const char* k : {"rms_x", "rms_y", "rms_contour"}) {
+        INFO(k);
+        CHECK(j["hal"][k].get<double>() == Approx(j["pdilc"][k].get<double>()).epsilon(1e-9));
+      }
+      // pdilc's side is the tuned run's own last trial, and the learned feedforward was on.
+      CHECK(j["pdilc"]["rms_contour"].get<double>() == Approx(c.rms_contour).epsilon(1e-12));
+      CHECK(j["hal"]["rms_contour"].get<double>() < 0.5 * c.baseline_rms_contour);
+    }
+    CHECK(test::live_rtapi_processes() == 0);
+    if (index != PdilcIndex::commanded) continue;
+    // The same export with an end position the commanded master never reaches: the component
+    // never sees the arrival, keeps looking the last node up instead of the rest after's
+    // entries, and the check must see it.
+    const std::string comp = out + "/pdilc_ff.comp";
+    std::string text = read_file(comp);
+    const std::string key = "#define SHORT_FF_MASTER_END_UM ";
+    const auto p = text.find(key);
+    REQUIRE(p != std::string::npos);
+    text.replace(p + key.size(), text.find('\n', p) - p - key.size(), "1e9");
+    write_file_atomic(comp, text);
+    LinuxcncCheck bad;
+    {
+      test::RtapiReaper reaper;
+      LinuxcncCheckOptions o;
+      o.reset_hal = true;
+      bad = check_linuxcnc(c, out, MachineUnits::mm, o);
+    }
+    INFO(bad.summary());
+    CHECK_FALSE(bad.passed());
+    CHECK(bad.max_rel_diff > 1e-6);
+  }
+}

@@ -157,10 +157,10 @@ std::string pdilc_table_block(const ExportedController& c, const std::string& na
      << "  t->k = -1;\n  t->k_start = -1;\n  t->k_end = -1;\n}\n\n"
      << "/* Once per servo period, before the lookups: the next sample, with the master's "
         "commanded\n"
-     << " * position master_cmd [" << u << "]; applies the arrival rule. */\n"
+     << " * position x_cmd [" << u << "]; applies the arrival rule. */\n"
      << "static inline void " << name << "_ff_trial_step(struct " << name
-     << "_ff_trial *t, double master_cmd) {\n"
-     << "  const double x = master_cmd * " << N << "_UM_PER_UNIT;\n"
+     << "_ff_trial *t, double x_cmd) {\n"
+     << "  const double x = x_cmd * " << N << "_UM_PER_UNIT;\n"
      << "  ++t->k;\n";
   if (rb > 0)
     os << "  if (t->k_start < 0) {\n"
@@ -248,7 +248,7 @@ std::string c_header(const ExportedController& c, const std::string& name) {
         "  its end). Exactly pdilc's PositionTable, the grid kept in um as pdilc has it.");
     head.push_back("Use: struct " + name + "_ff_trial t; " + name +
                    "_ff_trial_begin(&t) when the learned move starts; then");
-    head.push_back("  once per servo period " + name + "_ff_trial_step(&t, master_cmd) and");
+    head.push_back("  once per servo period " + name + "_ff_trial_step(&t, x_cmd) and");
     for (const ExportedAxis& a : c.axis)
       head.push_back("  " + name + "_ff_" + a.name + "_at(&t, p), p = the " +
                      c.lookup_position_text(a) + ",");

@@ -106,8 +106,8 @@ TEST_CASE("export refuses tampered configs, naming file, line and field", "[expo
     CHECK(!fs::exists(dir + "/out"));
   }
   // The uniform grid's step in [feedforward] must agree with [learning] dx_um.
-  std::string t = tuned_config_to_toml(test::learned_config(
-      ControllerKind::pdilc, Architecture::parallel, PdilcIndex::measured));
+  std::string t = tuned_config_to_toml(
+      test::learned_config(ControllerKind::pdilc, Architecture::parallel, PdilcIndex::measured));
   const auto p = t.find("dx_um = ", t.find("[feedforward]"));
   REQUIRE(p != std::string::npos);
   t.insert(p + 8, "2");  // 2.x µm instead of the learned grid's 0.03 µm

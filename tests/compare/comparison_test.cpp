@@ -41,14 +41,6 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   const Stage& st = builtin_paper_stage();
   const CompareRequest req = tiny_request(short_triangle(st));
   const CompareOutcome o = run_compare(req);
-<<<<<<< HEAD
-  // tdilc, pdilc, its end-treatment variant, ccilc.
-  REQUIRE(o.learners.size() == 4);
-  REQUIRE(o.learners[2].ends_variant == PdilcEnds::pinned);
-  CHECK(o.learners[2].name() == "pdilc-ends-pinned");
-  CHECK(o.variant(ControllerKind::pdilc) == &o.learners[2]);
-  CHECK(o.find(ControllerKind::pdilc) == &o.learners[1]);
-=======
   // tdilc and its table played by sample index, pdilc and its end-treatment variant, ccilc and
   // its played table.
   REQUIRE(o.learners.size() == 6);
@@ -64,7 +56,6 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   CHECK(o.played(ControllerKind::ccilc) == &o.learners[5]);
   CHECK(o.learners[5].name() == "ccilc-played");
   CHECK(o.played(ControllerKind::pdilc) == nullptr);
->>>>>>> compare19
   // The default friction: 5 % of the master's feedback-only peak |u|, to three digits.
   REQUIRE(o.master_peak_u > 0.0);
   const std::string friction = o.conditions[2];
@@ -73,16 +64,6 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   CHECK(f == Approx(0.05 * o.master_peak_u).epsilon(5e-3));
   const nlohmann::json j = compare_to_json(o);
   CHECK(j["scenario"] == "triangle");
-<<<<<<< HEAD
-  CHECK(j["learners"]["pdilc-ends-pinned"]["variant_of"] == "pdilc");
-  CHECK(j["learners"]["pdilc-ends-pinned"]["ends"] == "pinned");
-  // The variant has the tuned PDILC's gains, and its own limit.
-  CHECK(j["learners"]["pdilc-ends-pinned"]["gains"] == j["learners"]["pdilc"]["gains"]);
-  CHECK(j["learners"]["pdilc-ends-pinned"]["converged_rms_contour"] !=
-        j["learners"]["pdilc"]["converged_rms_contour"]);
-  CHECK_THAT(o.verdict, Catch::Contains("With the same gains and the rests in pinned end cells"));
-  for (const char* name : {"tdilc", "pdilc", "pdilc-ends-pinned", "ccilc"}) {
-=======
   CHECK(j["learners"][variant]["variant_of"] == "pdilc");
   CHECK(j["learners"][variant]["ends"] == "pinned");
   // The variant has the tuned PDILC's gains, and its own limit.
@@ -110,7 +91,6 @@ TEST_CASE("compare tunes every learner and evaluates it under every condition", 
   CHECK_THAT(o.verdict, Catch::Contains("- Against TDILC's table played by sample index"));
   for (const char* name :
        {"tdilc", "tdilc-played", "pdilc", "pdilc-ends-pinned", "ccilc", "ccilc-played"}) {
->>>>>>> compare19
     INFO(name);
     const auto& l = j["learners"][name];
     REQUIRE(l["tuned"] == true);

@@ -143,12 +143,9 @@ inline const TunedConfig& demo_tuned_config() {
   return c;
 }
 
-// A TDILC config on a short trajectory read from a CSV file (so that a HAL trial takes under two
-// seconds), serial architecture, and a one-sample input delay on y: the paths the demo's config
-// does not take. `csv` is where the trajectory is written (the config names that path).
-inline TunedConfig make_short_tdilc_config(const std::string& csv) {
-  Stage stage = builtin_paper_stage();
-  stage.y.delay_samples = 1;
+// The short triangle written to `csv` at full precision and read back from it (a config names
+// its trajectory's file, so that an export can rebuild it).
+inline Trajectory write_short_triangle_csv(const std::string& csv, const Stage& stage) {
   const Trajectory tri = short_triangle(stage);
   std::string text = "t,x,y\n";
   char buf[96];
@@ -157,7 +154,16 @@ inline TunedConfig make_short_tdilc_config(const std::string& csv) {
     text += buf;
   }
   write_file_atomic(csv, text);
-  const Trajectory tr = make_trajectory(csv, stage.ts_s);
+  return make_trajectory(csv, stage.ts_s);
+}
+
+// A TDILC config on a short trajectory read from a CSV file (so that a HAL trial takes under two
+// seconds), serial architecture, and a one-sample input delay on y: the paths the demo's config
+// does not take. `csv` is where the trajectory is written (the config names that path).
+inline TunedConfig make_short_tdilc_config(const std::string& csv) {
+  Stage stage = builtin_paper_stage();
+  stage.y.delay_samples = 1;
+  const Trajectory tr = write_short_triangle_csv(csv, stage);
   LearningSettings s;
   s.controller = ControllerKind::tdilc;
   s.architecture = Architecture::serial;
@@ -180,15 +186,7 @@ inline TunedConfig make_short_tdilc_config(const std::string& csv) {
 // the uniform grid (index measured), so that a HAL trial of it takes under two seconds.
 inline TunedConfig make_short_pdilc_config(const std::string& csv, PdilcIndex index) {
   const Stage stage = builtin_paper_stage();
-  const Trajectory tri = short_triangle(stage);
-  std::string text = "t,x,y\n";
-  char buf[96];
-  for (std::size_t k = 0; k < tri.size(); ++k) {
-    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g\n", tri.t[k], tri.x[k], tri.y[k]);
-    text += buf;
-  }
-  write_file_atomic(csv, text);
-  const Trajectory tr = make_trajectory(csv, stage.ts_s);
+  const Trajectory tr = write_short_triangle_csv(csv, stage);
   LearningSettings s;
   s.controller = ControllerKind::pdilc;
   s.architecture = Architecture::parallel;

@@ -1,12 +1,13 @@
 // PDILC's part of resolve_learning (learning_setup.hpp): the master's rests, the grid (uniform
 // or the sample grid), the passages of the reference, the checks of the master's shape, Q at
 // the grid's rate; and carry_over() of a learned setup to another trajectory of the path.
+#include "pdilc/learning/detail/position_setup.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "pdilc/base/error.hpp"
-#include "pdilc/learning/detail/position_setup.hpp"
 #include "pdilc/learning/master_rests.hpp"
 
 namespace pdilc {

@@ -157,52 +157,49 @@ inline Trajectory write_short_triangle_csv(const std::string& csv, const Stage& 
   return make_trajectory(csv, stage.ts_s);
 }
 
-// A TDILC config on a short trajectory read from a CSV file (so that a HAL trial takes under two
-// seconds), serial architecture, and a one-sample input delay on y: the paths the demo's config
-// does not take. `csv` is where the trajectory is written (the config names that path).
-inline TunedConfig make_short_tdilc_config(const std::string& csv) {
-  Stage stage = builtin_paper_stage();
-  stage.y.delay_samples = 1;
+// A config of 30 learning trials of `s` on the short triangle read from a CSV file (so that a
+// HAL trial takes under two seconds); `csv` is where the trajectory is written (the config
+// names that path).
+inline TunedConfig make_short_config(const std::string& csv, const Stage& stage,
+                                     const LearningSettings& s, const std::string& notes) {
   const Trajectory tr = write_short_triangle_csv(csv, stage);
-  LearningSettings s;
-  s.controller = ControllerKind::tdilc;
-  s.architecture = Architecture::serial;
-  s.q = QFilterSpec::parse("forget:0.99");
-  s.iterations = 30;
   const LearningSetup setup = resolve_learning(stage, tr, s);
   const TrialRunner runner(stage, tr, Integrator::exact);
   const LearningRun run = run_learning(runner, setup);
   TunedConfig c = make_tuned_config(stage, tr, s, setup, run);
   c.created = "2024-01-02T03:04:05Z";
-  c.notes = "short TDILC test config";
+  c.notes = notes;
   c.baseline_rms_contour = run.history.front().rms_contour;
   c.certificate[0] = {0.9, 0.95, 0.97};
   c.certificate[1] = {0.9, 0.95, 0.97};
   return c;
 }
 
-// A PDILC config (parallel) on the short triangle read from a CSV file, as
-// make_short_tdilc_config: with its rests in time, on the sample grid (index commanded) or on
-// the uniform grid (index measured), so that a HAL trial of it takes under two seconds.
-inline TunedConfig make_short_pdilc_config(const std::string& csv, PdilcIndex index) {
-  const Stage stage = builtin_paper_stage();
-  const Trajectory tr = write_short_triangle_csv(csv, stage);
+inline LearningSettings short_config_settings(ControllerKind k, Architecture arch) {
   LearningSettings s;
-  s.controller = ControllerKind::pdilc;
-  s.architecture = Architecture::parallel;
-  s.index = index;
+  s.controller = k;
+  s.architecture = arch;
   s.q = QFilterSpec::parse("forget:0.99");
   s.iterations = 30;
-  const LearningSetup setup = resolve_learning(stage, tr, s);
-  const TrialRunner runner(stage, tr, Integrator::exact);
-  const LearningRun run = run_learning(runner, setup);
-  TunedConfig c = make_tuned_config(stage, tr, s, setup, run);
-  c.created = "2024-01-02T03:04:05Z";
-  c.notes = "short PDILC test config";
-  c.baseline_rms_contour = run.history.front().rms_contour;
-  c.certificate[0] = {0.9, 0.95, 0.97};
-  c.certificate[1] = {0.9, 0.95, 0.97};
-  return c;
+  return s;
+}
+
+// TDILC, serial architecture, and a one-sample input delay on y: the paths the demo's config
+// does not take.
+inline TunedConfig make_short_tdilc_config(const std::string& csv) {
+  Stage stage = builtin_paper_stage();
+  stage.y.delay_samples = 1;
+  return make_short_config(csv, stage,
+                           short_config_settings(ControllerKind::tdilc, Architecture::serial),
+                           "short TDILC test config");
+}
+
+// PDILC (parallel) with its rests in time, on the sample grid (index commanded) or on the
+// uniform grid (index measured).
+inline TunedConfig make_short_pdilc_config(const std::string& csv, PdilcIndex index) {
+  LearningSettings s = short_config_settings(ControllerKind::pdilc, Architecture::parallel);
+  s.index = index;
+  return make_short_config(csv, builtin_paper_stage(), s, "short PDILC test config");
 }
 
 // A scratch directory under the build tree, unique to this process (ctest -j runs test cases

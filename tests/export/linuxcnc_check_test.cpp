@@ -59,6 +59,26 @@ void export_linuxcnc(const TunedConfig& c, const std::string& dir, const std::st
   write_export(render_export(c, "tuned.toml", o), dir);
 }
 
+// `pdilc export CFG --check-linuxcnc --json` into `out`: it must pass, with LinuxCNC's RMS
+// values equal to pdilc's and `samples` servo periods; returns the check's document.
+nlohmann::json check_through_cli(const std::string& cfg, const std::string& out,
+                                 std::size_t samples) {
+  test::RtapiReaper reaper;
+  const auto r = test::run_cli("export " + q(cfg) + " --format linuxcnc --out " + q(out) +
+                               " --check-linuxcnc --json --reset-hal");
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["samples"].get<std::size_t>() == samples);
+  CHECK(j["max_rel_diff"].get<double>() <= 1e-9);
+  CHECK(j["passed"].get<bool>());
+  for (const char* k : {"rms_x", "rms_y", "rms_contour"}) {
+    INFO(k);
+    CHECK(j["hal"][k].get<double>() == Approx(j["pdilc"][k].get<double>()).epsilon(1e-9));
+  }
+  return j;
+}
+
 }  // namespace
 
 TEST_CASE("the trial the check compares with is the tuned run's own last trial",
@@ -182,19 +202,7 @@ TEST_CASE("a TDILC controller passes the check through the CLI, a wrong pid sett
   write_tuned_config(cfg, c);
   const std::string out = dir + "/out";
   {
-    test::RtapiReaper reaper;
-    const auto r = test::run_cli("export " + q(cfg) + " --format linuxcnc --out " + q(out) +
-                                 " --check-linuxcnc --json --reset-hal");
-    INFO(r.out << r.err);
-    REQUIRE(r.status == 0);
-    const auto j = nlohmann::json::parse(r.out);
-    CHECK(j["samples"].get<std::size_t>() == c.feedforward[0].size());
-    CHECK(j["max_rel_diff"].get<double>() <= 1e-9);
-    CHECK(j["passed"].get<bool>());
-    for (const char* k : {"rms_x", "rms_y", "rms_contour"}) {
-      INFO(k);
-      CHECK(j["hal"][k].get<double>() == Approx(j["pdilc"][k].get<double>()).epsilon(1e-9));
-    }
+    const auto j = check_through_cli(cfg, out, c.feedforward[0].size());
     CHECK(j["pdilc"]["rms_y"].get<double>() == Approx(c.rms_y).epsilon(1e-12));
   }
   // The same check with pid.0 comparing against the previous period's command (LinuxCNC's
@@ -263,19 +271,7 @@ TEST_CASE("PDILC's hybrid table in LinuxCNC's HAL is pdilc's, on both grids and 
     write_tuned_config(cfg, c);
     const std::string out = dir + "/out";
     {
-      test::RtapiReaper reaper;
-      const auto r = test::run_cli("export " + q(cfg) + " --format linuxcnc --out " + q(out) +
-                                   " --check-linuxcnc --json --reset-hal");
-      INFO(r.out << r.err);
-      REQUIRE(r.status == 0);
-      const auto j = nlohmann::json::parse(r.out);
-      CHECK(j["samples"].get<std::size_t>() == tuned_config_trajectory(c).size());
-      CHECK(j["max_rel_diff"].get<double>() <= 1e-9);
-      CHECK(j["passed"].get<bool>());
-      for (const char* k : {"rms_x", "rms_y", "rms_contour"}) {
-        INFO(k);
-        CHECK(j["hal"][k].get<double>() == Approx(j["pdilc"][k].get<double>()).epsilon(1e-9));
-      }
+      const auto j = check_through_cli(cfg, out, tuned_config_trajectory(c).size());
       // pdilc's side is the tuned run's own last trial, and the learned feedforward was on:
       // the contour RMS is not the feedback-only trial's (iteration 0 of the run).
       CHECK(j["pdilc"]["rms_contour"].get<double>() == Approx(c.rms_contour).epsilon(1e-12));

@@ -6,52 +6,13 @@
 #include <sstream>
 
 #include "pdilc/analysis/convergence.hpp"
+#include "pdilc/analysis/noise_response.hpp"
 #include "pdilc/analysis/sensitivity.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/size_limits.hpp"
 #include "pdilc/learning/learning_limit.hpp"
 
 namespace pdilc {
-
-void TuneSettings::validate() const {
-  require(controller != ControllerKind::fb,
-          "tune: --controller fb has nothing to learn: expected tdilc or pdilc");
-  require(iterations >= 1 && iterations <= LearningSettings::kMaxIterations, "--iterations ",
-          iterations, ": expected 1..", LearningSettings::kMaxIterations);
-  require(long_run_iterations >= -1 && long_run_iterations <= LearningSettings::kMaxIterations,
-          "--long-run ", long_run_iterations,
-          ": expected -1 (10 x --iterations), 0 (none) or a number of iterations up to ",
-          LearningSettings::kMaxIterations);
-  require(std::isfinite(weight_axes) && weight_axes >= 0.0, "--weight-axes ", weight_axes,
-          ": expected >= 0");
-  require(std::isfinite(weight_speed) && weight_speed >= 0.0, "--weight-speed ", weight_speed,
-          ": expected >= 0");
-  require(std::isfinite(ms_max) && ms_max > 1.0, "--ms-max ", ms_max,
-          ": expected > 1 (|S| >= 1 somewhere for any loop)");
-  for (double m : {rho_margin, monotonic_margin, u_margin})
-    require(std::isfinite(m) && m >= 0.0 && m < 1.0, "constraint margin ", m,
-            ": expected 0 <= margin < 1");
-  require(!architectures.empty(), "--architectures: expected at least one of parallel, serial");
-  require(!leads.empty(), "--leads: expected at least one lead");
-  for (int m : leads) require(m >= 1, "--leads: lead ", m, ": expected >= 1");
-  require(q_order >= 1 && q_order <= 8, "--q-order ", q_order, ": expected 1..8");
-  // Upper bounds: the global points are held in memory, the perturbed plants copied.
-  require(global_points >= 1 && global_points <= 1000000, "--global-points ", global_points,
-          ": expected 1..1000000");
-  require(local_starts >= 0, "--local-starts ", local_starts, ": expected >= 0");
-  require(max_evals >= 1, "--max-evals ", max_evals, ": expected >= 1");
-  require(std::isfinite(max_time_s) && max_time_s > 0.0, "--max-time ", max_time_s,
-          ": expected > 0 [s]");
-  require_thread_count(threads);
-  require(u_max == "auto" || u_max == "none" || std::strtod(u_max.c_str(), nullptr) > 0.0,
-          "--u-max ", u_max, ": expected auto, none or a bound > 0 [input units]");
-  require(std::isfinite(u_auto_factor) && u_auto_factor > 0.0, "--u-auto-factor ", u_auto_factor,
-          ": expected > 0");
-  require(robust_plants >= 1 && robust_plants <= 1000, "--robust-plants ", robust_plants,
-          ": expected 1..1000");
-  require(std::isfinite(robust_sigma) && robust_sigma > 0.0, "--robust-sigma ", robust_sigma,
-          ": expected > 0");
-}
 
 std::vector<std::string> ConstraintValues::names() {
   return {"x feedback stable, Ms <= max",
@@ -61,7 +22,8 @@ std::vector<std::string> ConstraintValues::names() {
           "x monotonic convergence",
           "y monotonic convergence",
           "x control effort within its bound",
-          "y control effort within its bound"};
+          "y control effort within its bound",
+          "transient within --max-transient"};
 }
 
 bool ConstraintValues::feasible() const {
@@ -100,6 +62,7 @@ Evaluator::Evaluator(std::vector<Stage> plants, const Trajectory& trajectory,
     : plants_(std::move(plants)), trajectory_(trajectory), settings_(settings) {
   settings.validate();
   require(!plants_.empty(), "tune: no plant to evaluate");
+  weights_ = contour_noise_weights(trajectory_);
   for (const auto& p : plants_)
     for (int a = 0; a < 2; ++a) {
       AxisModel lin = p.axis(a);
@@ -155,6 +118,28 @@ LearningLimit Evaluator::limit(const TuneCandidate& c, double rho) const {
   return lim;
 }
 
+double Evaluator::transient_ratio(const TuneCandidate& c, std::size_t plant,
+                                  const LearningSetup& setup, double limit_rms) const {
+  Stage quiet = stage_with(c, plant);
+  for (int a = 0; a < 2; ++a) quiet.axis(a).measurement = Measurement{};
+  RunOptions ro;
+  ro.keep_first_trial = false;
+  double first = -1.0, worst = 0.0;
+  const double stop_above = settings_.max_transient;
+  // Until the error is within 1 % of the limit, or the worst trial already breaks the bound.
+  ro.on_iteration = [&](const IterationRecord& r) {
+    if (first < 0.0) first = r.rms_contour;
+    worst = std::max(worst, r.rms_contour);
+    if (first > 0.0 && worst > stop_above * first) return false;
+    return !(r.iteration > 0 && r.rms_contour <= 1.01 * limit_rms);
+  };
+  LearningSetup s = setup;
+  s.iterations = kTransientIterations;
+  const LearningRun run = run_learning(TrialRunner(quiet, trajectory_, Integrator::exact), s, ro);
+  if (run.status != RunStatus::completed || !(first > 0.0)) return 1e3;
+  return worst / first;
+}
+
 Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
   const auto t0 = std::chrono::steady_clock::now();
   Evaluation ev;
@@ -163,7 +148,7 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
   const TuneSettings& S = settings_;
   const std::size_t n = trajectory_.size();
   double worst_objective = 0.0;
-  k.g.assign(8, -1.0);
+  k.g.assign(ConstraintValues::kCount, -1.0);
   k.stable[0] = k.stable[1] = true;
   bool all_stable = true;
   for (std::size_t p = 0; p < plants_.size(); ++p) {
@@ -199,15 +184,22 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
     // rho by Arnoldi costs ~1 s at this size; where G is not triangular the inner loop uses its
     // upper bound sigma instead (the monotonic constraint needs sigma < 1 anyway, and
     // sigma < 1 implies rho < 1). The final point is certified with the full analysis.
+    // With --require rho, rho is the constraint itself: Arnoldi wherever G is not triangular
+    // (a looser tolerance than the certification's: the final point is certified again).
     const bool triangular = setup.q.is_scalar() && setup.lead == 1;
-    ao.spectral_radius = triangular;
+    const bool need_rho = S.requirement == Requirement::rho;
+    ao.spectral_radius = triangular || need_rho;
+    ao.rho_tolerance = 1e-7;
+    ao.rho_max_applications = 800;
     ao.norm2_tolerance = 1e-5;
     ao.norm2_max_applications = 120;
     double plant_rho[2] = {0.0, 0.0};
     for (int a = 0; a < 2; ++a) {
       const AxisConvergence conv = analyze_axis(loops[a], setup, a, n, ao);
       double mono = std::isfinite(conv.norm2) ? conv.norm2 * (1.0 + conv.norm2_rel_accuracy) : 10.0;
-      const double rho_value = triangular ? conv.spectral_radius : mono;
+      const bool rho_known = triangular || (need_rho && conv.rho_method != RhoMethod::bound &&
+                                            conv.rho_method != RhoMethod::skipped);
+      const double rho_value = rho_known ? conv.spectral_radius : mono;
       const double rho = std::isfinite(rho_value) ? rho_value : 10.0;
       if (conv.toeplitz && conv.freq_valid && std::isfinite(conv.freq_sup))
         mono = std::min(mono, conv.freq_sup);
@@ -217,7 +209,8 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       k.freq_sup[a] = std::max(k.freq_sup[a], conv.freq_valid ? conv.freq_sup : 0.0);
       k.monotonic[a] = std::max(k.monotonic[a], mono);
       k.g[2 + a] = std::max(k.g[2 + a], rho - (1.0 - S.rho_margin));
-      k.g[4 + a] = std::max(k.g[4 + a], mono - (1.0 - S.monotonic_margin));
+      if (S.requirement == Requirement::monotonic)
+        k.g[4 + a] = std::max(k.g[4 + a], mono - (1.0 - S.monotonic_margin));
     }
     const Stage st = stage_with(c, p);
     double objective = penalty_;
@@ -236,10 +229,33 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
         ev.simulated = true;
         ev.trial_maps += lim.trial_maps;
         if (lim.solved) {
-          objective = lim.rms_contour + S.weight_axes * (lim.rms_x + lim.rms_y);
+          // With measurement noise: the expected RMS, the limit's and the noise's response
+          // (uncorrelated) in quadrature; a response that does not settle is the penalty.
+          double var[2] = {0.0, 0.0};
+          bool bounded = true;
+          for (int a = 0; a < 2; ++a) {
+            const double sigma = effective_noise_um(st.axis(a).measurement);
+            if (!(sigma > 0.0)) continue;
+            const NoiseResponse nr = noise_response(loops[a], setup, a, sigma);
+            bounded = bounded && nr.bounded;
+            var[a] = nr.variance_um2();
+          }
+          const double noise_c = std::sqrt(weights_.wx * var[0] + weights_.wy * var[1]);
+          const double expected = std::hypot(lim.rms_contour, noise_c);
+          objective = bounded
+                          ? expected + S.weight_axes * (std::hypot(lim.rms_x, std::sqrt(var[0])) +
+                                                        std::hypot(lim.rms_y, std::sqrt(var[1])))
+                          : penalty_;
           if (p == 0) {
             ev.rms_x = lim.rms_x, ev.rms_y = lim.rms_y, ev.rms_contour = lim.rms_contour;
+            ev.noise_contour = noise_c;
+            ev.expected_contour = expected;
             ev.limit_reached = true;
+          }
+          if (S.max_transient > 0.0) {
+            const double ratio = transient_ratio(c, p, setup, lim.rms_contour);
+            k.transient = std::max(k.transient, ratio);
+            k.g[8] = std::max(k.g[8], (ratio - S.max_transient) / S.max_transient);
           }
           objective = std::min(objective, penalty_);
           for (int a = 0; a < 2; ++a) peak[a] = lim.u_peak[a];

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pdilc/analysis/noise_response.hpp"
 #include "pdilc/geometry/trajectory.hpp"
 #include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/learning/learning_run.hpp"
@@ -25,6 +26,10 @@ struct ConstraintValues {
   double monotonic[2] = {0, 0};  // sigma, or min(sigma, freq_sup) where G is Toeplitz
   double norm2[2] = {0, 0}, freq_sup[2] = {0, 0};
   double u_peak[2] = {0, 0};  // max |u| over the last trial [input units]
+  // With --max-transient: the worst trial's contour RMS over the first trial's on the way to the
+  // limit (0: not computed).
+  double transient = 0.0;
+  static constexpr std::size_t kCount = 9;  // entries of g
   // g_i <= 0 for every i means feasible; names() labels them.
   std::vector<double> g;
   static std::vector<std::string> names();
@@ -40,6 +45,10 @@ struct Evaluation {
   // The objective's run on the nominal plant [µm]: the learning limit (converged), or after J
   // iterations (at:J, mean:J).
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;
+  // Converged objective with measurement noise in the scenario (noise_response.hpp): the
+  // contour noise that learning from noisy trials leaves (the noise floor) and the expected
+  // converged contour RMS, sqrt(rms_contour^2 + noise_contour^2) [µm]. Zero without noise.
+  double noise_contour = 0.0, expected_contour = 0.0;
   bool limit_reached = false;  // converged: the limit was found and learning reaches it
   int trial_maps = 0;          // converged: trials the limit took (all plants)
   bool simulated = false;      // false: rejected before simulation (unstable loop)
@@ -72,7 +81,13 @@ class Evaluator {
   std::vector<AxisLoop> loops_[2];  // per plant, the linear loop with the stage's gains
   Trajectory trajectory_;
   TuneSettings settings_;
-  double penalty_ = 1e4;  // [µm]: larger than any objective a stable run gives
+  double penalty_ = 1e4;         // [µm]: larger than any objective a stable run gives
+  ContourNoiseWeights weights_;  // the path's direction weights of the axes' noise
+  // The worst trial's contour RMS over the first's, learning until within 1 % of the limit (at
+  // most kTransientIterations trials).
+  static constexpr int kTransientIterations = 3000;
+  double transient_ratio(const TuneCandidate& c, std::size_t plant, const LearningSetup& setup,
+                         double limit_rms) const;
 };
 
 }  // namespace pdilc

@@ -6,6 +6,7 @@
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/number_text.hpp"
+#include "pdilc/tuning/search_box.hpp"
 
 namespace pdilc {
 namespace {
@@ -59,18 +60,24 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
                                         double step) {
   ParameterSpace s;
   for (const char* n : kNames) s.params_.push_back({n});
+  // Scaled to the stage (search_box.hpp): two decades either side of the starting PID, and the
+  // learning gains up to where |a H| = 2 at H's peak, so that the constraints (Ms, sigma, the
+  // effort bound), not the box, stop the optimum; a bound it still touches is widened after the
+  // search (TuneSettings::expand_box).
+  const BoxScales scales = box_scales(stage);
   for (int a = 0; a < 2; ++a) {
     const std::string ax = Stage::axis_name(a);
     const AxisModel& axis = stage.axis(a);
-    // Feedback PID: a decade or two around the stage's gains, on a log scale.
-    s.set_free("fb." + ax + ".kp", 0.3, 60.0, Scale::log);
-    s.set_free("fb." + ax + ".ki", 0.05, 200.0, Scale::log);
-    s.set_free("fb." + ax + ".kd", 1e-3, 5.0, Scale::log);
+    const PidGains& g = scales.feedback[a];
+    s.set_free("fb." + ax + ".kp", g.kp / 100.0, g.kp * 100.0, Scale::log);
+    s.set_free("fb." + ax + ".ki", g.ki / 100.0, g.ki * 100.0, Scale::log);
+    s.set_free("fb." + ax + ".kd", g.kd / 100.0, g.kd * 100.0, Scale::log);
     // Learning gains: either sign (a non-minimum-phase loop can need a < 0); kd scaled so that
-    // kd/h spans [-2, 2] for the learning grid's step h (eq. (20)).
-    s.set_free("learn." + ax + ".kp", -2.0, 2.0, Scale::linear);
+    // kd/h spans the same range for the learning grid's step h (eq. (20)).
+    const double l = scales.learning[a];
+    s.set_free("learn." + ax + ".kp", -l, l, Scale::linear);
     s.set_fixed("learn." + ax + ".ki", axis.learning.ki);
-    s.set_free("learn." + ax + ".kd", -2.0 * step, 2.0 * step, Scale::linear);
+    s.set_free("learn." + ax + ".kd", -l * step, l * step, Scale::linear);
   }
   s.set_free("q.forget", 0.9, 1.0, Scale::linear);
   s.set_free("q.cutoff_hz", 0.5, 200.0, Scale::log);
@@ -79,9 +86,10 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
     // The contour learning gains of eq. (C3), on the learning gains' ranges (h = Ts); ki fixed
     // at the axes' mean, which is also the default when they are not set.
     for (const char* n : {"learn.c.kp", "learn.c.ki", "learn.c.kd"}) s.params_.push_back({n});
-    s.set_free("learn.c.kp", -2.0, 2.0, Scale::linear);
+    const double l = std::min(scales.learning[0], scales.learning[1]);
+    s.set_free("learn.c.kp", -l, l, Scale::linear);
     s.set_fixed("learn.c.ki", 0.5 * (stage.x.learning.ki + stage.y.learning.ki));
-    s.set_free("learn.c.kd", -2.0 * step, 2.0 * step, Scale::linear);
+    s.set_free("learn.c.kd", -l * step, l * step, Scale::linear);
   }
   return s;
 }

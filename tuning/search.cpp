@@ -144,6 +144,20 @@ class Search {
     return finish();
   }
 
+  // A local search from `start` alone (its own architecture and lead): the search continued
+  // in a widened box.
+  SearchResult refine(const TuneCandidate& start) {
+    phase_ = "expand";
+    std::size_t combo = combos_.size();
+    for (std::size_t c = 0; c < combos_.size(); ++c)
+      if (combos_[c].architecture == start.architecture && combos_[c].lead == start.lead) combo = c;
+    if (combo == combos_.size()) combos_.push_back({start.architecture, start.lead});
+    const std::vector<double> x = space_.encode(start);
+    if (reserve()) evaluate(combo, x);
+    if (space_.dimension() > 0 && budget_left()) local(combo, x, S_.max_evals - reserved_.load());
+    return finish();
+  }
+
  private:
   TuneCandidate base_with(std::size_t combo, TuneCandidate c) const {
     c.architecture = combos_[combo].architecture;
@@ -198,7 +212,7 @@ class Search {
       // Never let an exception cross into NLopt: an unusable point is a penalty.
       e.candidate = space_.decode(unit, base_with(combo, base_));
       e.objective = ev_.penalty();
-      e.constraints.g.assign(8, 1e3);
+      e.constraints.g.assign(ConstraintValues::kCount, 1e3);
       std::lock_guard<std::mutex> lock(m_);
       if (errors_.empty()) errors_ = ex.what();
     }
@@ -228,7 +242,7 @@ class Search {
     bool out_of_budget = false;
     Evaluation unevaluated;
     unevaluated.objective = ev_.penalty();
-    unevaluated.constraints.g.assign(8, 1e3);
+    unevaluated.constraints.g.assign(ConstraintValues::kCount, 1e3);
     const auto evaluate_at = [&](const double* p) -> const Evaluation& {
       std::vector<double> v(p, p + dim);
       if (!cache.valid || v != cache.x) {
@@ -271,7 +285,7 @@ class Search {
           for (unsigned i = 0; i < m; ++i)
             result[i] = i < e.constraints.g.size() ? e.constraints.g[i] : 0.0;
         },
-        &ctx, std::vector<double>(8, 1e-9));
+        &ctx, std::vector<double>(ConstraintValues::kCount, 1e-9));
     double f = 0.0;
     try {
       opt.optimize(x, f);
@@ -321,6 +335,12 @@ class Search {
 };
 
 }  // namespace
+
+SearchResult run_refinement(const Evaluator& evaluator, const ParameterSpace& space,
+                            const TuneCandidate& start, const std::atomic<bool>* stop,
+                            const std::function<void(const SearchStatus&)>& progress) {
+  return Search(evaluator, space, start, stop, progress).refine(start);
+}
 
 SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space,
                         const TuneCandidate& base, const std::atomic<bool>* stop,

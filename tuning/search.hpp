@@ -48,4 +48,10 @@ SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space,
                         const TuneCandidate& base, const std::atomic<bool>* stop = nullptr,
                         const std::function<void(const SearchStatus&)>& progress = {});
 
+// A local search from `start` alone, in its architecture and lead, within the evaluator's
+// budget: the search continued after its box was widened (tune.cpp).
+SearchResult run_refinement(const Evaluator& evaluator, const ParameterSpace& space,
+                            const TuneCandidate& start, const std::atomic<bool>* stop = nullptr,
+                            const std::function<void(const SearchStatus&)>& progress = {});
+
 }  // namespace pdilc

@@ -61,6 +61,54 @@ LearningRun verification_run(const Evaluator& ev, const TuneCandidate& c) {
   return ev.run(c, nullptr, kVerificationIterations, ro);
 }
 
+// The candidate with `contact`'s parameter a step beyond its old bound, in the widened space.
+TuneCandidate beyond(const ParameterSpace& wider, const TuneCandidate& c,
+                     const BoundContact& contact) {
+  const ParameterDef& p = wider.get(contact.name);
+  double v = contact.bound;
+  if (p.scale == Scale::log)
+    v *= std::pow(p.upper / p.lower, contact.upper ? 0.02 : -0.02);
+  else
+    v += (contact.upper ? 0.02 : -0.02) * (p.upper - p.lower);
+  TuneCandidate out = c;
+  set_candidate_value(out, contact.name, v);
+  return out;
+}
+
+// Probes each bound the best point touches: one evaluation a step beyond it. Feasible and
+// better: the box limits the optimum (returned true, `space` widened there); else the reason
+// that stops it is recorded in the contact.
+bool probe_bounds(const Evaluator& ev, ParameterSpace& space, const Evaluation& best,
+                  std::vector<BoundContact>& contacts, double factor, bool widen,
+                  std::vector<std::string>& widened) {
+  bool any = false;
+  for (BoundContact& b : contacts) {
+    if (physical_bound(b)) {
+      b.reason = "a physical limit";
+      continue;
+    }
+    ParameterSpace wider = space;
+    const double new_bound = widen_bound(wider, b, factor);
+    const Evaluation pe = ev.evaluate(beyond(wider, best.candidate, b));
+    if (!pe.feasible()) {
+      b.reason = "beyond it: " + pe.constraints.worst();
+    } else if (!(pe.objective < best.objective)) {
+      b.reason = "the objective rises beyond it";
+    } else if (widen) {
+      std::ostringstream os;
+      os.precision(4);
+      os << b.name << " " << (b.upper ? "upper" : "lower") << " bound " << b.bound << " -> "
+         << new_bound;
+      widened.push_back(os.str());
+      space = wider;
+      any = true;
+    } else {
+      b.reason = "the box limits it: widen it with --free";
+    }
+  }
+  return any;
+}
+
 }  // namespace
 
 std::vector<Stage> perturbed_stages(const Stage& stage, const std::vector<double> std_num[2],
@@ -139,6 +187,34 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
          o.search.most_violated.empty() ? std::string("?") : o.search.most_violated,
          "; the least infeasible point violates ", o.search.best.constraints.worst(),
          ". Relax that constraint's margin or widen the bounds (--free)");
+  // A box that does not decide the answer: where the optimum touches a bound that no constraint
+  // explains, widen it and continue the search from there (a bounded number of rounds).
+  o.space = req.space;
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (int round = 0; settings.expand_box && round < settings.expand_rounds; ++round) {
+    std::vector<BoundContact> contacts = at_bounds(o.space, o.search.best.candidate);
+    if (contacts.empty() || (stop && stop->load())) break;
+    if (!probe_bounds(ev, o.space, o.search.best, contacts, settings.expand_factor, true,
+                      o.widened))
+      break;
+    TuneSettings rs = settings;
+    rs.max_evals = std::max<long>(20, settings.max_evals / 4);
+    rs.max_time_s = std::max(1.0, settings.max_time_s - elapsed());
+    const Evaluator rev(plants, req.trajectory, rs);
+    const SearchResult r = run_refinement(rev, o.space, o.search.best.candidate, stop, progress);
+    o.search.evaluations += r.evaluations;
+    o.search.feasible_evaluations += r.feasible_evaluations;
+    o.search.seconds += r.seconds;
+    if (r.best.better_than(o.search.best)) o.search.best = r.best;
+  }
+  o.at_bounds = at_bounds(o.space, o.search.best.candidate);
+  if (!o.at_bounds.empty()) {
+    std::vector<std::string> none;
+    ParameterSpace probe_space = o.space;
+    probe_bounds(ev, probe_space, o.search.best, o.at_bounds, settings.expand_factor, false, none);
+  }
   const TuneCandidate& best = o.search.best.candidate;
   o.tuned_run = ev.run(best, &o.tuned_setup);
   // The converged values: the limits (reached where rho < 1) and, for both, the brute-force
@@ -150,6 +226,11 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
       ev.limit(best, std::max(o.search.best.constraints.rho[0], o.search.best.constraints.rho[1]));
   o.baseline_verification = verification_run(ev, base);
   o.tuned_verification = verification_run(ev, best);
+  for (const auto& h : o.tuned_verification.history) {
+    if (h.iteration == 0) o.feedback_only_rms = h.rms_contour;
+    if (h.iteration > 0 && h.rms_contour > o.worst_trial_rms)
+      o.worst_trial_rms = h.rms_contour, o.worst_trial = h.iteration;
+  }
   if (const int n_long = settings.long_run_length(); n_long > settings.iterations) {
     o.baseline_long = ev.run(base, nullptr, n_long);
     o.tuned_long = ev.run(best, nullptr, n_long);

@@ -13,6 +13,7 @@
 #include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/tuning/reference_row.hpp"
 #include "pdilc/tuning/search.hpp"
+#include "pdilc/tuning/search_box.hpp"
 #include "pdilc/tuning/tuned_config.hpp"
 
 namespace pdilc {
@@ -48,6 +49,16 @@ struct TuneOutcome {
   // What the stage model permits: norm-optimal and adjoint ILC at their learning limits on the
   // tuned point's loop (reference_laws.hpp); a row that could not be computed says why.
   std::vector<ReferenceRow> references;
+  // The box the search ended in (the request's, with the bounds widened), what was widened,
+  // and the parameters that ended on a bound, each with what stops it there.
+  ParameterSpace space;
+  std::vector<std::string> widened;
+  std::vector<BoundContact> at_bounds;
+  // The verification run's worst trial on the way to the limit (contour RMS [µm], iteration)
+  // and the tuned loop's feedback-only error (its iteration 0).
+  double worst_trial_rms = 0.0;
+  int worst_trial = 0;
+  double feedback_only_rms = 0.0;
   ConvergenceReport certificate;  // full analysis of the tuned point
   bool certified_monotonic = false;
   TunedConfig config;
@@ -67,6 +78,9 @@ TuneOutcome run_tune(const TuneRequest& request, const std::atomic<bool>* stop =
                      const std::function<void(const SearchStatus&)>& progress = {});
 
 std::string format_tune_table(const TuneOutcome& o);
+// The report's first lines (tune_findings.cpp): the requirement, parameters on a bound and what
+// stops them, widened bounds, the noise floor, the worst trial on the way to the limit.
+std::vector<std::string> tune_findings(const TuneOutcome& o);
 nlohmann::json tune_to_json(const TuneOutcome& o);
 // report.md, figures and tuned.toml in `dir`, written whole or not at all (OutputDirectory:
 // the directory is replaced); returns the markdown.

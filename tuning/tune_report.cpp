@@ -227,6 +227,21 @@ nlohmann::json tune_to_json(const TuneOutcome& o) {
     j["baseline"]["u_peak"][ax] = o.baseline.constraints.u_peak[a];
   }
   tuned["monotonic_certified"] = o.certified_monotonic;
+  tuned["require"] = to_string(o.settings.requirement);
+  tuned["at_bounds"] = nlohmann::json::array();
+  for (const BoundContact& b : o.at_bounds)
+    tuned["at_bounds"].push_back({{"name", b.name},
+                                  {"bound", b.upper ? "upper" : "lower"},
+                                  {"value", b.value},
+                                  {"limit", b.bound},
+                                  {"reason", b.reason}});
+  tuned["widened"] = o.widened;
+  tuned["noise_floor_contour"] = o.search.best.noise_contour;
+  tuned["expected_rms_contour"] = o.search.best.noise_contour > 0.0 ? o.search.best.expected_contour
+                                                                    : o.search.best.rms_contour;
+  tuned["feedback_only_rms_contour"] = o.feedback_only_rms;
+  tuned["worst_trial"] = {{"rms_contour", o.worst_trial_rms}, {"iteration", o.worst_trial}};
+  if (o.settings.max_transient > 0.0) tuned["transient_ratio"] = k.transient;
   const auto long_json = [](const LearningRun& r, int after) {
     nlohmann::json l;
     const auto& f = r.final_record();
@@ -279,7 +294,9 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o,
   if (req.settings.weight_axes > 0) md << " + " << req.settings.weight_axes << " (RMS x + RMS y)";
   if (req.settings.weight_speed > 0)
     md << " + " << req.settings.weight_speed << " mean RMS contour over the iterations";
-  md << ".\n\n"
+  md << ".\n\n";
+  for (const std::string& line : tune_findings(o)) md << "- " << line << "\n";
+  md << "\n"
      << format_tune_table(o) << "\n## Tuned settings\n\n"
      << c.describe() << "\n\n"
      << "## Constraints at the tuned point\n\n| axis | Ms (<= " << req.settings.ms_max

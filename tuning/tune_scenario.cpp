@@ -62,6 +62,7 @@ TuneSettings TuneScenario::resolved_settings() const {
   s.leads = parse_leads(leads, "--leads");
   s.ends = parse_pdilc_ends(ends);
   s.index = parse_pdilc_index(index);
+  s.requirement = parse_requirement(require);
   s.validate();
   return s;
 }
@@ -78,7 +79,7 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
                 "ms_max",        "rho_margin", "monotonic_margin", "u_max",         "u_auto_factor",
                 "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
                 "max_time_s",    "threads",    "robust",           "robust_plants", "out",
-                "ends",          "index"});
+                "ends",          "index",      "require",          "max_transient", "expand_box"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -194,6 +195,16 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
   number("ms_max", &S::ms_max);
   number("rho_margin", &S::rho_margin);
   number("monotonic_margin", &S::monotonic_margin);
+  number("max_transient", &S::max_transient);
+  if (t.has("require")) {
+    const std::string v = t.string_or("require", "monotonic");
+    at_key("require", [&] { parse_requirement(v); });
+    if (take("require")) sc.require = v;
+  }
+  if (t.has("expand_box")) {
+    const bool v = t.boolean_or("expand_box", true);
+    if (take("expand_box")) sc.settings.expand_box = v;
+  }
   if (t.has("u_max")) {
     const std::string v = t.value().at("u_max").is_string()
                               ? t.string_or("u_max", "auto")

@@ -22,6 +22,7 @@ struct TuneScenario {
   std::string leads = "1,2,3,5,8,12,20,30,50";    // leads m, comma-separated
   std::string ends = "time";                      // PDILC: time | pinned
   std::string index = "commanded";                // PDILC: commanded | measured
+  std::string require = "monotonic";              // monotonic | rho
   std::vector<std::string> free, fix;             // "NAME=LO:HI[:log]", "NAME=VALUE"
   TuneSettings settings;                          // controller, architectures, leads: see above
   std::string out = "report/tune";                // report directory

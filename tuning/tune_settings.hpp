@@ -9,6 +9,13 @@
 
 namespace pdilc {
 
+// Which convergence the tuned point must have: rho < 1 only (eq. (23): learning converges,
+// with whatever transient), or monotonic convergence too (sigma < 1: the learned signal's
+// distance to its limit shrinks every trial). docs/tuning.md says why monotonic is the default.
+enum class Requirement { monotonic, rho };
+const char* to_string(Requirement r);
+Requirement parse_requirement(const std::string& text);  // throws naming --require
+
 struct TuneSettings {
   ControllerKind controller = ControllerKind::pdilc;
   // What is minimised (tune_objective.hpp): the learning limit's contour RMS by default.
@@ -36,6 +43,16 @@ struct TuneSettings {
   double rho_margin = 0.0;         // eq. (23): rho <= 1 - rho_margin
   double monotonic_margin = 0.01;  // sigma (or the Toeplitz frequency bound) <= 1 - margin
   double u_margin = 0.0;           // max |u| <= (1 - u_margin) u_bound
+  Requirement requirement = Requirement::monotonic;  // rho: the monotonic constraint is not applied
+  // With F > 0: the worst trial's contour RMS on the way to the limit <= F x the first trial's
+  // (the feedback-only trial), from a learning run of each evaluated point (costly: optional).
+  double max_transient = 0.0;
+  // After the search, a bound the optimum touches without a constraint explaining it is widened
+  // by expand_factor (log scale; a linear range by its width) and the search continues from
+  // there, at most expand_rounds times (parameter_space.hpp, tune.cpp).
+  bool expand_box = true;
+  int expand_rounds = 3;
+  double expand_factor = 10.0;
   // Control effort: "auto" bounds each axis' peak |u| by its u_limit where the stage has one,
   // else by u_auto_factor x the peak of the paper's gains on the same scenario (so that a tuned
   // controller does not buy accuracy with effort the stage never saw); "none"; or a number

@@ -78,6 +78,18 @@ void add_tune_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--monotonic-margin", s.monotonic_margin, "margin on sigma < 1")
       ->capture_default_str();
+  sub->add_option("--require", sc.require,
+                  "the convergence required: monotonic (sigma < 1 and rho < 1) | rho (eq. (23) "
+                  "only: any transient)")
+      ->capture_default_str();
+  sub->add_option("--max-transient", s.max_transient,
+                  "constraint: worst trial's contour RMS <= F x the first trial's (0: none; "
+                  "costs a learning run per evaluation)")
+      ->capture_default_str();
+  sub->add_option("--expand-box", s.expand_box,
+                  "widen a bound the optimum touches without a constraint explaining it, and "
+                  "search on (true | false)")
+      ->capture_default_str();
   sub->add_option("--u-max", s.u_max,
                   "control-effort bound: auto (u_limit, else --u-auto-factor x the paper gains' "
                   "peak) | none | U")
@@ -138,7 +150,9 @@ void add_tune_command(CLI::App& app) {
     if (o->json) {
       std::cout << tune_to_json(out).dump(2) << "\n";
     } else {
-      std::cout << format_tune_table(out) << "\n"
+      for (const std::string& line : tune_findings(out)) std::cout << "- " << line << "\n";
+      std::cout << "\n"
+                << format_tune_table(out) << "\n"
                 << out.search.best.candidate.describe() << "\n"
                 << out.certificate.summary() << "\n"
                 << out.summary() << "\n";

@@ -90,6 +90,9 @@ TEST_CASE("tune scenario: bad values on their line, checked like the options",
   bad("max_time_s = inf", "s.toml:3: tune.max_time_s: expected a finite number");
   bad("robust = 1", "s.toml:3: tune.robust: expected true or false, got integer");
   bad("max_evalz = 3", "s.toml:3: tune.max_evalz: unknown key");
+  bad("require = \"sigma\"", "s.toml:3: tune.require: --require sigma: expected");
+  bad("max_transient = 0.5", "s.toml:3: tune.max_transient: --max-transient 0.5: expected 0");
+  bad("expand_box = 2", "s.toml:3: tune.expand_box: expected true or false, got integer");
 }
 
 TEST_CASE("tune scenario: the request of a scenario", "[tuning][scenario]") {

@@ -234,7 +234,8 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
           double var[2] = {0.0, 0.0};
           bool bounded = true;
           for (int a = 0; a < 2; ++a) {
-            const double sigma = effective_noise_um(st.axis(a).measurement);
+            const double sigma = std::max(effective_noise_um(st.axis(a).measurement),
+                                          S.objective_noise_um[a]);
             if (!(sigma > 0.0)) continue;
             const NoiseResponse nr = noise_response(loops[a], setup, a, sigma);
             bounded = bounded && nr.bounded;

@@ -103,10 +103,17 @@ class Search {
     // equally explored, not the first one only.
     for (std::size_t c = 0; c < combos_.size(); ++c)
       jobs.push_back({c, space_.encode(base_with(c, base_))});
+    // The points fill the neighbourhood of the start (TuneSettings::global_radius): in a box
+    // wide enough that the constraints, not the box, stop the optimum, the feasible region is a
+    // small part of it, and points spread over all of it are almost all infeasible.
+    const std::vector<double> centre = space_.encode(base_);
+    const double radius = S_.global_radius;
     for (const auto& p : pts) {
       const std::size_t lead =
           lead_dim ? std::min(n_lead - 1, static_cast<std::size_t>(p[dim] * n_lead)) : 0;
-      const std::vector<double> unit(p.begin(), p.begin() + static_cast<long>(dim));
+      std::vector<double> unit(p.begin(), p.begin() + static_cast<long>(dim));
+      for (std::size_t d = 0; d < dim; ++d)
+        unit[d] = std::min(1.0, std::max(0.0, centre[d] + (2.0 * unit[d] - 1.0) * radius));
       for (std::size_t a = 0; a < n_arch; ++a) jobs.push_back({a * n_lead + lead, unit});
     }
     phase_ = "global";

@@ -54,8 +54,11 @@ std::string TuneOutcome::verification_summary() const {
 std::string TuneOutcome::summary() const {
   std::ostringstream os;
   os.precision(4);
-  const double t = search.best.rms_contour, b = baseline.rms_contour;
-  os << "tuned contour RMS " << t << " µm against " << b << " µm with the paper's gains (objective "
+  const bool noisy = search.best.noise_contour > 0.0;
+  const double t = noisy ? search.best.expected_contour : search.best.rms_contour,
+               b = noisy ? baseline.expected_contour : baseline.rms_contour;
+  os << "tuned contour RMS " << t << " µm" << (noisy ? " (expected, with noise)" : "")
+     << " against " << b << " µm with the paper's gains (objective "
      << settings.objective.to_string() << ", " << format_number("%.3f", b > 0.0 ? t / b : 0.0)
      << "x); "
      << (certified_monotonic ? "monotonic convergence certified"
@@ -123,7 +126,12 @@ std::string format_tune_table(const TuneOutcome& o) {
     else
       os << "diverged";
     os << " | ";
-    if (lim && lim->reached())
+    // With measurement noise the converged contour is the expected one (never below the noise
+    // floor), the noise-free limit beside it.
+    if (lim && lim->reached() && ev.noise_contour > 0.0)
+      os << f3(ev.expected_contour) << " with noise (noise-free " << f3(lim->rms_contour)
+         << ") | " << f3(lim->rms_x) << " | " << f3(lim->rms_y) << " | ";
+    else if (lim && lim->reached())
       os << f3(lim->rms_contour) << " | " << f3(lim->rms_x) << " | " << f3(lim->rms_y) << " | ";
     else
       os << "not reached (rho = "

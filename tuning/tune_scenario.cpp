@@ -1,5 +1,7 @@
 #include "pdilc/tuning/tune_scenario.hpp"
 
+#include "pdilc/analysis/noise_response.hpp"
+
 #include <limits>
 #include <sstream>
 
@@ -41,6 +43,17 @@ std::vector<int> parse_leads(const std::string& list, const std::string& what) {
 }
 
 // Standard deviations of an identified axis file ([identified].stddev_num / stddev_den).
+// The identified residual standard deviation of an axis file [µm] (0: none or no file): what
+// the log's measurement noise is at most (the model's own error is in it too).
+double read_residual_std(const std::string& file) {
+  if (file.empty()) return 0.0;
+  const TomlValue doc = parse_toml_file(file);
+  const TomlTable root(doc, "");
+  if (auto id = root.optional_table("identified"))
+    if (id->has("residual_std")) return std::max(0.0, id->number("residual_std"));
+  return 0.0;
+}
+
 void read_stddev(const std::string& file, std::vector<double>& num, std::vector<double>& den) {
   if (file.empty()) return;
   const TomlValue doc = parse_toml_file(file);
@@ -79,7 +92,8 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
                 "ms_max",        "rho_margin", "monotonic_margin", "u_max",         "u_auto_factor",
                 "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
                 "max_time_s",    "threads",    "robust",           "robust_plants", "out",
-                "ends",          "index",      "require",          "max_transient", "expand_box"});
+                "ends",          "index",      "require",          "max_transient", "expand_box",
+                "global_radius"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -196,6 +210,7 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
   number("rho_margin", &S::rho_margin);
   number("monotonic_margin", &S::monotonic_margin);
   number("max_transient", &S::max_transient);
+  number("global_radius", &S::global_radius);
   if (t.has("require")) {
     const std::string v = t.string_or("require", "monotonic");
     at_key("require", [&] { parse_requirement(v); });
@@ -252,6 +267,12 @@ TuneRequest make_tune_request(const TuneScenario& sc, const Stage& stage,
   probe.controller = req.settings.controller;
   const double step = resolve_learning(req.stage, req.trajectory, probe).step;
   req.space = ParameterSpace::defaults(req.stage, req.settings.controller, step);
+  // The identified noise of axis files enters the converged objective where the stage itself
+  // has no measurement model for that axis (the simulations stay as the stage says).
+  const std::string* files[2] = {&sc.axis_x, &sc.axis_y};
+  for (int a = 0; a < 2; ++a)
+    if (!(effective_noise_um(req.stage.axis(a).measurement) > 0.0))
+      req.settings.objective_noise_um[a] = read_residual_std(*files[a]);
   for (const auto& a : sc.free) req.space.apply(a, "--free");
   for (const auto& a : sc.fix) req.space.apply(a, "--fix");
   if (req.settings.robust) {

@@ -45,6 +45,8 @@ void TuneSettings::validate() const {
   // Upper bounds: the global points are held in memory, the perturbed plants copied.
   require(global_points >= 1 && global_points <= 1000000, "--global-points ", global_points,
           ": expected 1..1000000");
+  require(std::isfinite(global_radius) && global_radius > 0.0 && global_radius <= 1.0,
+          "--global-radius ", global_radius, ": expected 0 < radius <= 1 (unit-cube coordinates)");
   require(local_starts >= 0, "--local-starts ", local_starts, ": expected >= 0");
   require(max_evals >= 1, "--max-evals ", max_evals, ": expected >= 1");
   require(std::isfinite(max_time_s) && max_time_s > 0.0, "--max-time ", max_time_s,
@@ -61,6 +63,8 @@ void TuneSettings::validate() const {
           ": expected 0..20");
   require(std::isfinite(expand_factor) && expand_factor > 1.0, "--expand-factor ", expand_factor,
           ": expected > 1");
+  for (double n : objective_noise_um)
+    require(std::isfinite(n) && n >= 0.0, "objective noise ", n, ": expected >= 0 [µm]");
   require(robust_plants >= 1 && robust_plants <= 1000, "--robust-plants ", robust_plants,
           ": expected 1..1000");
   require(std::isfinite(robust_sigma) && robust_sigma > 0.0, "--robust-sigma ", robust_sigma,

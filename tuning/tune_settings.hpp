@@ -47,6 +47,9 @@ struct TuneSettings {
   // With F > 0: the worst trial's contour RMS on the way to the limit <= F x the first trial's
   // (the feedback-only trial), from a learning run of each evaluated point (costly: optional).
   double max_transient = 0.0;
+  // Measurement noise per axis for the converged objective [µm] where the stage has none: the
+  // identified residual standard deviation of an axis file (tune_scenario.cpp); 0: none.
+  double objective_noise_um[2] = {0.0, 0.0};
   // After the search, a bound the optimum touches without a constraint explaining it is widened
   // by expand_factor (log scale; a linear range by its width) and the search continues from
   // there, at most expand_rounds times (parameter_space.hpp, tune.cpp).
@@ -71,6 +74,9 @@ struct TuneSettings {
   // Search.
   unsigned seed = 1;         // fixes the low-distribution shift: same seed, same result
   int global_points = 384;   // low-discrepancy points per architecture (the lead is a coordinate)
+  // Half-width of the global points' box around the start, in unit-cube coordinates (0.5 with
+  // the start at the centre: the whole box).
+  double global_radius = 0.2;
   int local_starts = 4;      // local refinements from the best global points
   long max_evals = 4000;     // all evaluations, global and local
   double max_time_s = 60.0;  // wall-clock budget [s]

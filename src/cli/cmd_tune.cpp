@@ -104,6 +104,10 @@ void add_tune_command(CLI::App& app) {
   sub->add_option("--global-points", s.global_points,
                   "global points per architecture (each point's last coordinate picks its lead)")
       ->capture_default_str();
+  sub->add_option("--global-radius", s.global_radius,
+                  "half-width of the global points' box around the start (unit-cube "
+                  "coordinates; 0.5 and more: the whole box)")
+      ->capture_default_str();
   sub->add_option("--local-starts", s.local_starts, "local COBYLA refinements")
       ->capture_default_str();
   sub->add_option("--max-evals", s.max_evals, "evaluation budget")->capture_default_str();

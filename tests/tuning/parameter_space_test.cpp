@@ -7,6 +7,7 @@
 #include "pdilc/plants/stage_file.hpp"
 #include "pdilc/tuning/evaluator.hpp"
 #include "pdilc/tuning/search.hpp"
+#include "pdilc/tuning/search_box.hpp"
 
 using namespace pdilc;
 
@@ -69,17 +70,21 @@ TEST_CASE("CCILC's contour learning gains are decision variables of its space on
   const auto s = ParameterSpace::defaults(st, ControllerKind::ccilc, st.ts_s);
   CHECK(s.get("learn.c.kp").free);
   CHECK(s.get("learn.c.kd").free);
-  CHECK(s.get("learn.c.kd").upper == Approx(2.0 * st.ts_s).epsilon(1e-15));
+  // The range of the axes' learning gains (the smaller of the two scales, search_box.hpp).
+  const BoxScales scales = box_scales(st);
+  const double l = std::min(scales.learning[0], scales.learning[1]);
+  CHECK(s.get("learn.c.kp").upper == Approx(l).epsilon(1e-15));
+  CHECK(s.get("learn.c.kd").upper == Approx(l * st.ts_s).epsilon(1e-15));
   CHECK_FALSE(s.get("learn.c.ki").free);
   CHECK(s.get("learn.c.ki").value == 0.5 * (st.x.learning.ki + st.y.learning.ki));
   std::vector<double> u(s.dimension(), 0.5);
   const auto names = s.free_names();
   for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == "learn.c.kp") u[i] = 0.75;  // kp = 1 on [-2, 2]
+    if (names[i] == "learn.c.kp") u[i] = 0.75;  // kp = l/2 on [-l, l]
   const TuneCandidate c = s.decode(u, TuneCandidate{});
   REQUIRE(c.contour.has_value());
-  CHECK(c.contour->kp == Approx(1.0).epsilon(1e-12));
-  CHECK_THAT(c.describe(), Catch::Contains("contour learning 1/"));
+  CHECK(c.contour->kp == Approx(0.5 * l).epsilon(1e-12));
+  CHECK_THAT(c.describe(), Catch::Contains("contour learning "));
   // The evaluator hands them to the setup (eq. (C3)).
   TuneSettings ts;
   ts.controller = ControllerKind::ccilc;

@@ -105,3 +105,32 @@ TEST_CASE("--require and --max-transient bad values are one line", "[tune][requi
   s.expand_factor = 1.0;
   CHECK_THROWS_WITH(s.validate(), Catch::Contains("--expand-factor 1: expected > 1"));
 }
+
+TEST_CASE("a tune on a noisy stage never reports the converged error below its noise floor",
+          "[tune][noise]") {
+  Stage st = builtin_paper_stage();
+  for (int a = 0; a < 2; ++a) st.axis(a).measurement.noise_um = 0.01;
+  TuneRequest req;
+  req.stage = st;
+  req.trajectory = test::short_triangle(st);
+  req.settings.controller = ControllerKind::tdilc;
+  req.settings.leads = {1};
+  req.settings.architectures = {Architecture::parallel};
+  req.settings.global_points = 12;
+  req.settings.local_starts = 1;
+  req.settings.max_evals = 40;
+  req.settings.max_time_s = 600;
+  req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
+  const TuneOutcome o = run_tune(req);
+  const Evaluation& b = o.search.best;
+  REQUIRE(b.limit_reached);
+  CHECK(b.noise_contour > 0.0);
+  CHECK(b.expected_contour >= b.noise_contour);
+  CHECK(b.objective == Approx(b.expected_contour));
+  const std::string table = format_tune_table(o);
+  CHECK_THAT(table, Catch::Contains("with noise (noise-free"));
+  bool line = false;
+  for (const std::string& f : tune_findings(o)) line = line || f.find("noise floor") != std::string::npos;
+  CHECK(line);
+  CHECK_THAT(o.summary(), Catch::Contains("(expected, with noise)"));
+}

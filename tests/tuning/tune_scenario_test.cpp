@@ -5,7 +5,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <fstream>
+
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/temp_files.hpp"
 #include "pdilc/plants/stage_file.hpp"
 
 using namespace pdilc;
@@ -113,4 +116,20 @@ TEST_CASE("tune scenario: the request of a scenario", "[tuning][scenario]") {
   s.settings.robust = true;
   REQUIRE_THROWS_WITH(make_tune_request(s, builtin_paper_stage()),
                       Contains("--robust needs identified axes with standard deviations"));
+}
+
+TEST_CASE("tune scenario: an axis file's identified noise enters the converged objective",
+          "[tuning][scenario][noise]") {
+  TemporaryDirectory dir("tune-noise");
+  const std::string file = dir.path() + "/x.toml";
+  std::ofstream(file) << "[identified]\nts_s = 0.001\nresidual_std = 0.0123\n";
+  TuneScenario s;
+  s.axis_x = file;
+  const TuneRequest r = make_tune_request(s, builtin_paper_stage());
+  CHECK(r.settings.objective_noise_um[0] == 0.0123);
+  CHECK(r.settings.objective_noise_um[1] == 0.0);
+  // A stage with its own measurement model keeps it: the file's value is not used.
+  Stage st = builtin_paper_stage();
+  st.x.measurement.noise_um = 0.002;
+  CHECK(make_tune_request(s, st).settings.objective_noise_um[0] == 0.0);
 }

@@ -79,7 +79,10 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
     s.set_fixed("learn." + ax + ".ki", axis.learning.ki);
     s.set_free("learn." + ax + ".kd", -l * step, l * step, Scale::linear);
   }
-  s.set_free("q.forget", 0.9, 1.0, Scale::linear);
+  // Q: a zero-phase low-pass whose cutoff is searched. A forgetting factor acts only without a
+  // low-pass (QFilterSpec: the low-pass is Q), so it is fixed at 1 here: free, it would be a
+  // dimension the objective does not depend on (check_free_parameters refuses that).
+  s.set_fixed("q.forget", 1.0);
   s.set_free("q.cutoff_hz", 0.5, 200.0, Scale::log);
   s.set_fixed("dx", 0.0);
   if (controller == ControllerKind::ccilc) {
@@ -143,6 +146,14 @@ void ParameterSpace::apply(const std::string& a, const std::string& option) {
   } else {
     fail(option, " ", a, ": expected NAME=LO:HI[:log] or NAME=VALUE");
   }
+}
+
+void ParameterSpace::check_free_parameters() const {
+  const ParameterDef& f = get("q.forget");
+  const ParameterDef& c = get("q.cutoff_hz");
+  require(!f.free || (!c.free && c.value == 0.0),
+          "--free q.forget: a forgetting factor acts only without a low-pass Q; add --fix "
+          "q.cutoff_hz=0 to search it (expected q.cutoff_hz fixed at 0)");
 }
 
 std::size_t ParameterSpace::dimension() const {

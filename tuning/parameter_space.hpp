@@ -41,6 +41,9 @@ class ParameterSpace {
   void set_free(const std::string& name, double lower, double upper, Scale scale);
   void set_fixed(const std::string& name, double value);
 
+  // Throws naming the option when a free parameter cannot change the objective: q.forget free
+  // while a low-pass Q is on (q.cutoff_hz free or fixed above 0).
+  void check_free_parameters() const;
   std::size_t dimension() const;  // number of free parameters
   std::vector<std::string> free_names() const;
   const std::vector<ParameterDef>& parameters() const { return params_; }

@@ -129,8 +129,8 @@ std::string format_tune_table(const TuneOutcome& o) {
     // With measurement noise the converged contour is the expected one (never below the noise
     // floor), the noise-free limit beside it.
     if (lim && lim->reached() && ev.noise_contour > 0.0)
-      os << f3(ev.expected_contour) << " with noise (noise-free " << f3(lim->rms_contour)
-         << ") | " << f3(lim->rms_x) << " | " << f3(lim->rms_y) << " | ";
+      os << f3(ev.expected_contour) << " with noise (noise-free " << f3(lim->rms_contour) << ") | "
+         << f3(lim->rms_x) << " | " << f3(lim->rms_y) << " | ";
     else if (lim && lim->reached())
       os << f3(lim->rms_contour) << " | " << f3(lim->rms_x) << " | " << f3(lim->rms_y) << " | ";
     else

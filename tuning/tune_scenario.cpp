@@ -1,10 +1,9 @@
 #include "pdilc/tuning/tune_scenario.hpp"
 
-#include "pdilc/analysis/noise_response.hpp"
-
 #include <limits>
 #include <sstream>
 
+#include "pdilc/analysis/noise_response.hpp"
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/integer_text.hpp"
@@ -275,6 +274,7 @@ TuneRequest make_tune_request(const TuneScenario& sc, const Stage& stage,
       req.settings.objective_noise_um[a] = read_residual_std(*files[a]);
   for (const auto& a : sc.free) req.space.apply(a, "--free");
   for (const auto& a : sc.fix) req.space.apply(a, "--fix");
+  req.space.check_free_parameters();
   if (req.settings.robust) {
     std::vector<double> num[2], den[2];
     read_stddev(sc.axis_x, num[0], den[0]);

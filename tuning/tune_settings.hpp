@@ -72,13 +72,15 @@ struct TuneSettings {
   PdilcEnds ends = PdilcEnds::time;
   PdilcIndex index = PdilcIndex::commanded;
   // Search.
-  unsigned seed = 1;         // fixes the low-distribution shift: same seed, same result
-  int global_points = 384;   // low-discrepancy points per architecture (the lead is a coordinate)
+  unsigned seed = 1;        // fixes the low-distribution shift: same seed, same result
+  int global_points = 384;  // low-discrepancy points per architecture (the lead is a coordinate)
   // Half-width of the global points' box around the start, in unit-cube coordinates (0.5 with
   // the start at the centre: the whole box).
   double global_radius = 0.2;
-  int local_starts = 4;      // local refinements from the best global points
-  long max_evals = 4000;     // all evaluations, global and local
+  // Local refinements from the best global points: as many as threads, each with a large share
+  // of the budget (measured: 2 starts beat 4 and 8 at 1200 evaluations, docs/tuning.md).
+  int local_starts = 2;
+  long max_evals = 1200;     // all evaluations, global and local (~15 s on 2 free cores)
   double max_time_s = 60.0;  // wall-clock budget [s]
   int threads = 2;           // objective evaluations in parallel
   // Robust option: worst case over the nominal plant and `robust_plants` perturbed plants.

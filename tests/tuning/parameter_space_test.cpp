@@ -36,6 +36,17 @@ TEST_CASE("parameter space: free and fixed parameters, unit-cube round trip", "[
 }
 
 TEST_CASE("parameter space bad inputs name the option", "[tune][bad-input]") {
+  {
+    // A forgetting factor with a low-pass Q on is a dimension the objective ignores.
+    ParameterSpace p = ParameterSpace::defaults(builtin_paper_stage(), ControllerKind::tdilc, 1e-3);
+    CHECK_FALSE(p.get("q.forget").free);
+    p.apply("q.forget=0.9:1", "--free");
+    CHECK_THROWS_WITH(p.check_free_parameters(),
+                      Catch::Contains("--free q.forget: a forgetting factor acts only without a "
+                                      "low-pass Q; add --fix q.cutoff_hz=0"));
+    p.apply("q.cutoff_hz=0", "--fix");
+    CHECK_NOTHROW(p.check_free_parameters());
+  }
   auto s = ParameterSpace::defaults(builtin_paper_stage(), ControllerKind::pdilc, 0.03);
   REQUIRE_THROWS_WITH(s.apply("fb.x.kp=5:1", "--free"),
                       Catch::Contains("--free fb.x.kp=5:1: lower bound 5 > upper bound 1"));

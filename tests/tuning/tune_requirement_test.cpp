@@ -130,7 +130,8 @@ TEST_CASE("a tune on a noisy stage never reports the converged error below its n
   const std::string table = format_tune_table(o);
   CHECK_THAT(table, Catch::Contains("with noise (noise-free"));
   bool line = false;
-  for (const std::string& f : tune_findings(o)) line = line || f.find("noise floor") != std::string::npos;
+  for (const std::string& f : tune_findings(o))
+    line = line || f.find("noise floor") != std::string::npos;
   CHECK(line);
   CHECK_THAT(o.summary(), Catch::Contains("(expected, with noise)"));
 }

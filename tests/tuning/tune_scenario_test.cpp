@@ -4,7 +4,6 @@
 #include "pdilc/tuning/tune_scenario.hpp"
 
 #include <catch2/catch.hpp>
-
 #include <fstream>
 
 #include "pdilc/base/error.hpp"

@@ -152,6 +152,7 @@ class AxisAnalysis {
     // For an exact Toeplitz section the frequency bound is a rigorous upper bound.
     if (!small_ && r_.toeplitz && r_.freq_valid && r_.freq_sup >= r_.norm2)
       r_.norm2_rel_accuracy = std::min(r_.norm2_rel_accuracy, (r_.freq_sup - r_.norm2) / r_.norm2);
+    top_ = ne.top;
     const Eigen::VectorXd& top = ne.top;
     if (top.size() == static_cast<Eigen::Index>(d) && d >= 4) {
       const Eigen::Index k = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(d) / 50);
@@ -187,12 +188,31 @@ class AxisAnalysis {
           "eigenvalue is inside the unit circle because h(1) != 0";
       return;
     }
-    const RhoEstimate re =
-        estimate_rho(map_, dense_, small_, r_.norm2 * (1.0 + r_.norm2_rel_accuracy), o_);
+    const double sigma_hi = r_.norm2 * (1.0 + r_.norm2_rel_accuracy);
+    const bool long_trial = !small_ && d > o_.rho_arnoldi_dimension;
+    if (long_trial && o_.norm2 && sigma_hi < 1.0) {
+      r_.spectral_radius = sigma_hi;
+      r_.rho_method = RhoMethod::bound;
+      r_.rho_reliable = false;
+      r_.rho_note = long_trial_note(d, sigma_hi);
+      return;
+    }
+    ArnoldiStarts starts;
+    if (o_.rho_warm_start && top_.size() == static_cast<Eigen::Index>(d)) {
+      starts.right = top_;
+      starts.left.resize(top_.size());
+      map_.apply(top_.data(), starts.left.data());
+    }
+    if (long_trial)
+      starts.max_applications =
+          std::max(1, static_cast<int>(o_.rho_max_applications *
+                                       (static_cast<double>(o_.rho_arnoldi_dimension) / d)));
+    const RhoEstimate re = estimate_rho(map_, dense_, small_, sigma_hi, o_, starts);
     r_.spectral_radius = re.rho;
     r_.rho_method = re.method;
     r_.rho_reliable = re.reliable;
     r_.rho_note = re.note;
+    r_.rho_applications = re.applications;
   }
 
   // An unstable feedback loop can overflow its long simulations: no inf or NaN leaves here.
@@ -222,6 +242,21 @@ class AxisAnalysis {
     if (!r_.feedback_stable) r_.asymptotically_stable = r_.monotonic = false;
   }
 
+  // What is known of rho for a long trial whose sigma is below 1, and why no eigenvalue is
+  // computed.
+  std::string long_trial_note(std::size_t d, double sigma_hi) const {
+    std::ostringstream os;
+    os << "G is not triangular and its dimension " << d << " exceeds " << o_.rho_arnoldi_dimension
+       << ": its largest eigenvalues crowd together as the trial grows (Arnoldi would need more "
+          "applications than the budget, at O(N) each) and a non-normal G's eigenvalues are "
+          "sensitive to rounding. None is needed: every eigenvalue lies within sigma, so rho <= "
+       << num(sigma_hi, 8)
+       << " < 1 rigorously. For a trial this long rho describes only the iterations after "
+          "several thousand trials; what the trials in practice see is sigma per trial and, "
+          "where the loop is LTI, the frequency bound.";
+    return os.str();
+  }
+
   bool ss_h1_nonzero() const { return h_.size() > 1 && h_[1] != 0.0; }
 
   const AxisLoop& loop_;
@@ -235,6 +270,7 @@ class AxisAnalysis {
   std::vector<double> h_, diag_;
   bool small_ = false;
   Eigen::MatrixXd dense_;
+  Eigen::VectorXd top_;  // sigma's top right singular vector (Lanczos), for Arnoldi's warm start
 };
 
 }  // namespace

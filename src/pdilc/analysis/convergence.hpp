@@ -37,10 +37,19 @@ struct AnalysisOptions {
   double rho_tolerance = 1e-10;
   int rho_max_applications = 3000;  // per run
   double rho_agreement = 1e-6;      // relative agreement of the G and G^T runs for a reliable rho
-  std::size_t dense_always = 200;   // dimension up to which rho and sigma are computed densely
-  std::size_t dense_limit = 600;    // dense fallback for rho when Arnoldi fails
-  int frequency_points = 2048;      // grid points (linear) + half as many (logarithmic)
-  void validate() const;            // throws naming the field
+  // Long trials, non-triangular G: the eigenvalues of G cluster towards the top of its spectrum as
+  // N grows (Arnoldi needs ever more applications: 3000 do not resolve N = 60 000), so above this
+  // dimension Arnoldi is not run where sigma < 1 already bounds rho below 1, and otherwise gets a
+  // budget of rho_max_applications * rho_arnoldi_dimension / dimension applications, which keeps
+  // the analysis O(N). Below it, nothing changes.
+  std::size_t rho_arnoldi_dimension = 20000;
+  // Start Arnoldi on G from sigma's top right singular vector, and on G^T from the top left one
+  // (near the top eigenvectors when G is close to normal), instead of a random vector.
+  bool rho_warm_start = true;
+  std::size_t dense_always = 200;  // dimension up to which rho and sigma are computed densely
+  std::size_t dense_limit = 600;   // dense fallback for rho when Arnoldi fails
+  int frequency_points = 2048;     // grid points (linear) + half as many (logarithmic)
+  void validate() const;           // throws naming the field
 };
 
 enum class RhoMethod {
@@ -72,6 +81,7 @@ struct AxisConvergence {
   bool rho_reliable = false;  // false: an ill-conditioned or unresolved eigenproblem
   std::size_t rho_node = 0;   // structure: the diagonal entry of largest modulus
   std::string rho_note;       // how rho was obtained, in words
+  int rho_applications = 0;   // applications of G and G^T by Arnoldi
   // Induced 2-norm: ||v_{j+1} - v_inf|| <= sigma ||v_j - v_inf|| (monotonic when < 1).
   double norm2 = 0.0;               // a Rayleigh-Ritz value: a lower bound, accurate to
   double norm2_rel_accuracy = 0.0;  // this relative bound (|sigma_true - norm2| / norm2)

@@ -48,6 +48,11 @@ double arnoldi_rho(LiftedIteration& it, bool transpose, double tol, int max_appl
 
 double arnoldi_rho(const LinearMap& G, bool transpose, double tol, int max_applications,
                    int& apps) {
+  return arnoldi_rho(G, transpose, tol, max_applications, apps, nullptr);
+}
+
+double arnoldi_rho(const LinearMap& G, bool transpose, double tol, int max_applications, int& apps,
+                   const double* start) {
   ArnoldiOp op{&G, transpose};
   const auto n = static_cast<Eigen::Index>(G.dim);
   // A wide basis: the largest eigenvalues of these iteration matrices cluster near the unit
@@ -56,7 +61,10 @@ double arnoldi_rho(const LinearMap& G, bool transpose, double tol, int max_appli
   const Eigen::Index ncv = std::min<Eigen::Index>(n, 100),
                      nev = std::min<Eigen::Index>(10, ncv - 2);
   Spectra::GenEigsSolver<ArnoldiOp> solver(op, nev, ncv);
-  solver.init();
+  if (start)
+    solver.init(start);
+  else
+    solver.init();
   const Eigen::Index maxit = std::max<Eigen::Index>(1, max_applications / (ncv - nev));
   solver.compute(Spectra::SortRule::LargestMagn, maxit, tol);
   apps += static_cast<int>(solver.num_operations());

@@ -26,6 +26,10 @@ double arnoldi_rho(const LinearMap& G, bool transpose, double tol, int max_appli
                    int& applications);
 double arnoldi_rho(LiftedIteration& it, bool transpose, double tol, int max_applications,
                    int& applications);
+// The same from a start vector (a warm start: G.dim entries, not all zero), e.g. the top singular
+// vector Lanczos found for sigma, instead of Spectra's random one.
+double arnoldi_rho(const LinearMap& G, bool transpose, double tol, int max_applications,
+                   int& applications, const double* start);
 
 Eigen::MatrixXd dense_iteration_matrix(const LinearMap& G);  // G, column by column
 Eigen::MatrixXd dense_iteration_matrix(LiftedIteration& it);

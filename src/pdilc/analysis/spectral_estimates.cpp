@@ -64,6 +64,11 @@ Norm2Estimate estimate_norm2(const LinearMap& G, const Eigen::MatrixXd& dense,
 
 RhoEstimate estimate_rho(const LinearMap& G, Eigen::MatrixXd& dense, bool small, double sigma_upper,
                          const AnalysisOptions& o) {
+  return estimate_rho(G, dense, small, sigma_upper, o, ArnoldiStarts{});
+}
+
+RhoEstimate estimate_rho(const LinearMap& G, Eigen::MatrixXd& dense, bool small, double sigma_upper,
+                         const AnalysisOptions& o, const ArnoldiStarts& starts) {
   RhoEstimate r;
   const std::size_t d = G.dim;
   double rg = -1.0, rt = -1.0;
@@ -72,9 +77,13 @@ RhoEstimate estimate_rho(const LinearMap& G, Eigen::MatrixXd& dense, bool small,
   const auto agree = [&] {
     return rg >= 0.0 && rt >= 0.0 && std::abs(rg - rt) <= o.rho_agreement * std::max(rg, rt);
   };
+  const int budget = starts.max_applications > 0 ? starts.max_applications : o.rho_max_applications;
+  const auto start = [d](const Eigen::VectorXd& v) {
+    return v.size() == static_cast<Eigen::Index>(d) && v.norm() > 0.0 ? v.data() : nullptr;
+  };
   if (!small) {
-    rg = arnoldi_rho(G, false, o.rho_tolerance, o.rho_max_applications, apps);
-    if (rg >= 0.0) rt = arnoldi_rho(G, true, o.rho_tolerance, o.rho_max_applications, apps);
+    rg = arnoldi_rho(G, false, o.rho_tolerance, budget, apps, start(starts.right));
+    if (rg >= 0.0) rt = arnoldi_rho(G, true, o.rho_tolerance, budget, apps, start(starts.left));
     how = "Arnoldi on G and G^T";
     if (agree()) r.method = RhoMethod::arnoldi;
   }
@@ -85,6 +94,7 @@ RhoEstimate estimate_rho(const LinearMap& G, Eigen::MatrixXd& dense, bool small,
     how = "dense eigenvalues of G and G^T";
     if (agree()) r.method = RhoMethod::dense;
   }
+  r.applications = apps;
   if (r.method != RhoMethod::skipped) {
     r.rho = std::max(rg, rt);
     r.reliable = true;
@@ -101,7 +111,7 @@ RhoEstimate estimate_rho(const LinearMap& G, Eigen::MatrixXd& dense, bool small,
     os << how << " give " << num(rg, 8) << " and " << num(rt, 8)
        << ": an ill-conditioned, strongly non-normal eigenproblem";
   else
-    os << how << " did not converge within " << o.rho_max_applications << " applications";
+    os << how << " did not converge within " << budget << " applications";
   os << "), so rho is reported as its upper bound sigma = " << num(r.rho, 8) << ".";
   r.note = os.str();
   return r;

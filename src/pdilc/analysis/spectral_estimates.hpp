@@ -32,12 +32,22 @@ struct RhoEstimate {
   double rho = 0.0;
   RhoMethod method = RhoMethod::skipped;
   bool reliable = false;
-  std::string note;  // how rho was obtained, in words
+  int applications = 0;  // of G and G^T by Arnoldi
+  std::string note;      // how rho was obtained, in words
 };
 // small: Arnoldi is skipped (dense from the start). dense: G as a matrix, filled here when the
 // dense fallback needs it. sigma_upper: sigma (1 + accuracy), the bound reported when no method
 // gives agreeing eigenvalues.
 RhoEstimate estimate_rho(const LinearMap& G, Eigen::MatrixXd& dense, bool small, double sigma_upper,
                          const AnalysisOptions& o);
+
+// Warm starts of the two Arnoldi runs (empty: Spectra's random start) and their budget.
+struct ArnoldiStarts {
+  Eigen::VectorXd right;     // for G: the top right singular vector (sigma's Lanczos vector)
+  Eigen::VectorXd left;      // for G^T: the top left singular vector, G right / ||G right||
+  int max_applications = 0;  // per run; 0: o.rho_max_applications
+};
+RhoEstimate estimate_rho(const LinearMap& G, Eigen::MatrixXd& dense, bool small, double sigma_upper,
+                         const AnalysisOptions& o, const ArnoldiStarts& starts);
 
 }  // namespace pdilc

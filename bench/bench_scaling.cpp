@@ -52,8 +52,10 @@ void BM_Simulate50(benchmark::State& state) {
   double rms = 0.0;
   for (auto _ : state) {
     const LearningRun run = run_learning(TrialRunner(p.stage, p.path, Integrator::exact), s, o);
-    rms = run.final_record().rms_contour;
-    benchmark::DoNotOptimize(rms);
+    // DoNotOptimize on a copy (Google Benchmark 1.7.1 garbles the counter otherwise).
+    double sink = run.final_record().rms_contour;
+    benchmark::DoNotOptimize(sink);
+    rms = sink;
   }
   state.counters["samples"] = static_cast<double>(p.path.size());
   state.counters["rms_contour_um"] = rms;

@@ -69,6 +69,15 @@ TEST_CASE("above rho_arnoldi_dimension, sigma < 1 bounds rho without Arnoldi",
     REQUIRE_THAT(lng.rho_note, Catch::Contains("exceeds 500") && Catch::Contains("rho <= "));
     REQUIRE(lng.asymptotically_stable);  // the verdict rests on sigma < 1
     REQUIRE(lng.monotonic == full.monotonic);
+
+    // rho alone on a long trial: sigma is computed for the bound all the same.
+    o.norm2 = false;
+    const AxisConvergence alone = analyze_axis(loop, p.setup, axis, N, o);
+    REQUIRE(alone.rho_method == RhoMethod::bound);
+    REQUIRE(alone.rho_applications == 0);
+    REQUIRE(alone.spectral_radius == Approx(full.norm2).epsilon(1e-5));
+    REQUIRE(alone.norm2 == 0.0);  // not asked for: not reported
+    REQUIRE(alone.asymptotically_stable);
   }
 }
 

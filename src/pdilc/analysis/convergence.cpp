@@ -188,9 +188,17 @@ class AxisAnalysis {
           "eigenvalue is inside the unit circle because h(1) != 0";
       return;
     }
-    const double sigma_hi = r_.norm2 * (1.0 + r_.norm2_rel_accuracy);
+    double sigma_hi = r_.norm2 * (1.0 + r_.norm2_rel_accuracy);
     const bool long_trial = !small_ && d > o_.rho_arnoldi_dimension;
-    if (long_trial && o_.norm2 && sigma_hi < 1.0) {
+    if (long_trial && !o_.norm2) {
+      // sigma was not asked for, but on a long trial it is the cheap way to rho (O(N), a few tens
+      // of applications, against Arnoldi's hundreds with a basis of 100 vectors of N).
+      const Norm2Estimate ne = estimate_norm2(map_, Eigen::MatrixXd(), lanczos_start(d, 0.0), o_);
+      sigma_hi = ne.norm2 * (1.0 + ne.rel_accuracy);
+      top_ = ne.top;
+    }
+    if (long_trial && sigma_hi < 1.0) {
+      sigma_bound_ = true;
       r_.spectral_radius = sigma_hi;
       r_.rho_method = RhoMethod::bound;
       r_.rho_reliable = false;
@@ -234,8 +242,9 @@ class AxisAnalysis {
     else
       r_.monotonic = r_.toeplitz && r_.freq_valid && r_.freq_sup < 1.0;
     if (o_.spectral_radius)
-      r_.asymptotically_stable =
-          r_.rho_reliable ? r_.spectral_radius < 1.0 : (o_.norm2 && sigma_hi < 1.0);
+      r_.asymptotically_stable = r_.rho_reliable ? r_.spectral_radius < 1.0
+                                                 : (o_.norm2 && sigma_hi < 1.0) ||
+                                                       (sigma_bound_ && r_.spectral_radius < 1.0);
     else
       r_.asymptotically_stable = r_.monotonic;
     if (r_.by_construction) r_.asymptotically_stable = r_.monotonic = true;
@@ -250,10 +259,10 @@ class AxisAnalysis {
        << ": its largest eigenvalues crowd together as the trial grows (Arnoldi would need more "
           "applications than the budget, at O(N) each) and a non-normal G's eigenvalues are "
           "sensitive to rounding. None is needed: every eigenvalue lies within sigma, so rho <= "
+          "sigma (1 + its stated accuracy) = "
        << num(sigma_hi, 8)
-       << " < 1 rigorously. For a trial this long rho describes only the iterations after "
-          "several thousand trials; what the trials in practice see is sigma per trial and, "
-          "where the loop is LTI, the frequency bound.";
+       << " < 1. For a trial this long rho governs only the late iterations; what the trials in "
+          "practice see is sigma per trial and, where the loop is LTI, the frequency bound.";
     return os.str();
   }
 
@@ -270,6 +279,7 @@ class AxisAnalysis {
   std::vector<double> h_, diag_;
   bool small_ = false;
   Eigen::MatrixXd dense_;
+  bool sigma_bound_ = false;  // rho is the long-trial bound sigma < 1 (computed even without norm2)
   Eigen::VectorXd top_;  // sigma's top right singular vector (Lanczos), for Arnoldi's warm start
 };
 

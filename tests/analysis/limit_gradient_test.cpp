@@ -1,0 +1,233 @@
+// The exact gradient of the learning limit's contour RMS against central finite differences of
+// the limit itself (each difference point solved afresh: a new loop, a new setup, a new Q), and
+// the directly solved limit against the learning limit the tuner iterates to.
+#include "pdilc/analysis/limit_gradient.hpp"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <functional>
+#include <string>
+
+#include "pdilc/base/error.hpp"
+#include "pdilc/plants/stage_file.hpp"
+#include "tests/test_trajectories.hpp"
+
+using namespace pdilc;
+
+namespace {
+
+struct Point {
+  ControllerKind controller = ControllerKind::tdilc;
+  Architecture arch = Architecture::parallel;
+  int lead = 1;
+  PidGains fb[2], learn[2];
+  double forget = 1.0, cutoff_hz = 0.0;
+};
+
+QFilterSpec q_of(const Point& p) {
+  QFilterSpec q;
+  q.forgetting = p.forget;
+  if (p.cutoff_hz > 0.0) {
+    q.kind = QFilterSpec::Kind::lowpass;
+    q.cutoff_hz = p.cutoff_hz;
+  } else if (p.forget < 1.0) {
+    q.kind = QFilterSpec::Kind::forgetting;
+  }
+  return q;
+}
+
+LimitGradient gradient_at(const Point& p, const LimitGradientOptions& o = {}) {
+  Stage st = builtin_paper_stage();
+  for (int a = 0; a < 2; ++a) st.axis(a).feedback = p.fb[a];
+  const Trajectory tr = test::short_triangle(st);
+  LearningSettings s;
+  s.controller = p.controller;
+  s.architecture = p.arch;
+  s.lead = p.lead;
+  s.q = q_of(p);
+  s.gains_x = p.learn[0];
+  s.gains_y = p.learn[1];
+  LearningStep step(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
+  return limit_gradient(step, o);
+}
+
+// The parameters a gradient covers, as references into a point, with the analytic partial.
+struct Parameter {
+  std::string name;
+  std::function<double&(Point&)> value;
+  std::function<double(const LimitPartials&)> partial;
+};
+
+std::vector<Parameter> parameters(bool lowpass) {
+  std::vector<Parameter> v;
+  for (int a = 0; a < 2; ++a) {
+    const std::string ax = Stage::axis_name(a);
+    v.push_back({"fb." + ax + ".kp", [a](Point& p) -> double& { return p.fb[a].kp; },
+                 [a](const LimitPartials& d) { return d.feedback[a].kp; }});
+    v.push_back({"fb." + ax + ".ki", [a](Point& p) -> double& { return p.fb[a].ki; },
+                 [a](const LimitPartials& d) { return d.feedback[a].ki; }});
+    v.push_back({"fb." + ax + ".kd", [a](Point& p) -> double& { return p.fb[a].kd; },
+                 [a](const LimitPartials& d) { return d.feedback[a].kd; }});
+    v.push_back({"learn." + ax + ".kp", [a](Point& p) -> double& { return p.learn[a].kp; },
+                 [a](const LimitPartials& d) { return d.learning[a].kp; }});
+    v.push_back({"learn." + ax + ".ki", [a](Point& p) -> double& { return p.learn[a].ki; },
+                 [a](const LimitPartials& d) { return d.learning[a].ki; }});
+    v.push_back({"learn." + ax + ".kd", [a](Point& p) -> double& { return p.learn[a].kd; },
+                 [a](const LimitPartials& d) { return d.learning[a].kd; }});
+  }
+  if (lowpass)
+    v.push_back({"q.cutoff_hz", [](Point& p) -> double& { return p.cutoff_hz; },
+                 [](const LimitPartials& d) { return d.cutoff_hz; }});
+  else
+    v.push_back({"q.forget", [](Point& p) -> double& { return p.forget; },
+                 [](const LimitPartials& d) { return d.forgetting; }});
+  return v;
+}
+
+// Every partial against a Richardson-extrapolated central difference (truncation O(h^4); the
+// limit is solved to 1e-11, so rounding stays ~1e-7 of the partial).
+void check_gradient(const Point& p0) {
+  const LimitGradient g = gradient_at(p0);
+  INFO(g.message << " (" << g.applications << " applications)");
+  REQUIRE(g.solved);
+  REQUIRE(g.rms_contour > 0.0);
+  const auto params = parameters(p0.cutoff_hz > 0.0);
+  double largest = 0.0;
+  for (const auto& par : params) largest = std::max(largest, std::abs(par.partial(g.gradient)));
+  REQUIRE(largest > 0.0);
+  for (const auto& par : params) {
+    Point p = p0;
+    const double x = par.value(p);
+    REQUIRE(x != 0.0);
+    const auto central = [&](double h) {
+      par.value(p) = x + h;
+      const double jp = gradient_at(p).objective;
+      par.value(p) = x - h;
+      const double jm = gradient_at(p).objective;
+      return (jp - jm) / (2.0 * h);
+    };
+    // Richardson-extrapolated: truncation O(h^4), so that the difference is not what limits
+    // the comparison where J varies fast (a forgetting factor near 1).
+    // The step moves J by ~1e-4 of itself (a step by the parameter's magnitude would be 1e-8
+    // for a learning kd of 1e-4 and drown the difference in the solves' rounding), at most 1 %
+    // of the parameter.
+    const double an = par.partial(g.gradient);
+    const double h =
+        std::min(1e-4 * g.objective / std::max(std::abs(an), 1e-300), 1e-2 * std::abs(x));
+    const double fd = (4.0 * central(0.5 * h) - central(h)) / 3.0;
+    INFO(par.name << ": analytic " << an << ", central difference " << fd
+                  << ", J = " << g.objective);
+    // Relative 1e-5 of the partial itself, or of the largest one for partials that nearly vanish
+    // (their own difference is then dominated by the rounding of J).
+    CHECK(std::abs(an - fd) <= 1e-5 * std::max(std::abs(fd), 1e-3 * largest));
+  }
+}
+
+Point paper_point(ControllerKind c) {
+  const Stage& st = builtin_paper_stage();
+  Point p;
+  p.controller = c;
+  for (int a = 0; a < 2; ++a) {
+    p.fb[a] = st.axis(a).feedback;
+    p.learn[a] = st.axis(a).learning;
+    p.learn[a].kd = 2e-4;  // nonzero: its partial is checked by a relative step
+  }
+  return p;
+}
+
+}  // namespace
+
+namespace {
+
+// The three points of each learner: the paper's gains with a low-pass; stiffer gains with a
+// forgetting factor (leads 2 and 1); the serial architecture with a low-pass (leads 1 and 3).
+Point stiff_point(ControllerKind c, int lead) {
+  Point p = paper_point(c);
+  p.fb[0] = {12.0, 20.0, 0.4}, p.fb[1] = {9.0, 6.0, 0.3};
+  p.learn[0] = {0.8, 0.2, 3e-4}, p.learn[1] = {0.6, 0.1, -2e-4};
+  p.forget = 0.985;
+  p.lead = lead;
+  return p;
+}
+
+Point serial_point(ControllerKind c, int lead) {
+  Point p = paper_point(c);
+  p.arch = Architecture::serial;
+  p.lead = lead;
+  p.fb[0] = {6.0, 4.0, 0.6}, p.fb[1] = {5.0, 3.0, 0.5};
+  p.learn[0] = {0.9, 0.3, 1e-4}, p.learn[1] = {0.7, 0.2, 1e-4};
+  p.cutoff_hz = 12.0;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("limit gradient: TDILC against central differences at three points",
+          "[gradient][analysis]") {
+  Point p = paper_point(ControllerKind::tdilc);
+  p.cutoff_hz = 5.0;
+  SECTION("paper gains, a 5 Hz low-pass") { check_gradient(p); }
+  SECTION("stiffer feedback, a forgetting factor, lead 2") {
+    check_gradient(stiff_point(ControllerKind::tdilc, 2));
+  }
+  SECTION("serial architecture, a 12 Hz low-pass") {
+    check_gradient(serial_point(ControllerKind::tdilc, 1));
+  }
+}
+
+TEST_CASE("limit gradient: PDILC (commanded index) against central differences at three points",
+          "[gradient][analysis]") {
+  Point p = paper_point(ControllerKind::pdilc);
+  p.cutoff_hz = 5.0;
+  SECTION("paper gains, a 5 Hz low-pass") { check_gradient(p); }
+  SECTION("stiffer feedback, a forgetting factor") {
+    check_gradient(stiff_point(ControllerKind::pdilc, 1));
+  }
+  SECTION("serial architecture, lead 3, a 12 Hz low-pass") {
+    check_gradient(serial_point(ControllerKind::pdilc, 3));
+  }
+}
+
+TEST_CASE("limit gradient: the directly solved limit is the learning limit",
+          "[gradient][analysis]") {
+  for (ControllerKind c : {ControllerKind::tdilc, ControllerKind::pdilc}) {
+    Point p = paper_point(c);
+    p.cutoff_hz = 5.0;
+    const LimitGradient g = gradient_at(p);
+    Stage st = builtin_paper_stage();
+    const Trajectory tr = test::short_triangle(st);
+    LearningSettings s;
+    s.controller = c;
+    s.q = q_of(p);
+    s.gains_x = p.learn[0];
+    s.gains_y = p.learn[1];
+    LearningStep step(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
+    LimitOptions lo;
+    lo.tolerance = 1e-9;
+    lo.max_trial_maps = 2000;
+    const LearningLimit lim = converged_limit(step, lo);
+    REQUIRE(lim.solved);
+    CHECK(g.rms_contour == Approx(lim.rms_contour).epsilon(1e-6));
+    CHECK(g.rms_x == Approx(lim.rms_x).epsilon(1e-6));
+    // The table is a fixed point of the map.
+    Tables next;
+    TrialTrace t;
+    step.apply(g.learned, next, t);
+    for (int a = 0; a < 2; ++a)
+      for (std::size_t i = 0; i < next[a].size(); ++i)
+        REQUIRE(next[a][i] == Approx(g.learned[a][i]).margin(1e-10));
+  }
+}
+
+TEST_CASE("limit gradient: refused where the map is not the PD-type linear map",
+          "[gradient][analysis]") {
+  Stage st = builtin_paper_stage();
+  const Trajectory tr = test::short_triangle(st);
+  LearningSettings s;
+  s.controller = ControllerKind::pdilc;
+  s.index = PdilcIndex::measured;
+  LearningStep step(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
+  CHECK_THROWS_WITH(limit_gradient(step),
+                    Catch::Contains("limit gradient: PDILC with --index measured"));
+}

@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 
+#include "pdilc/analysis/sensitivity_gradient.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/plants/stage_file.hpp"
 #include "tests/test_trajectories.hpp"
@@ -230,4 +231,34 @@ TEST_CASE("limit gradient: refused where the map is not the PD-type linear map",
   LearningStep step(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
   CHECK_THROWS_WITH(limit_gradient(step),
                     Catch::Contains("limit gradient: PDILC with --index measured"));
+}
+
+TEST_CASE("sensitivity peak gradient: against central differences of the swept peak",
+          "[gradient][analysis]") {
+  for (const PidGains& pid :
+       {PidGains{3.0, 1.0, 1.0}, PidGains{12.0, 20.0, 0.4}, PidGains{40.0, 60.0, 2.0}}) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const Stage& st = builtin_paper_stage();
+      const AxisLoop loop =
+          AxisLoop::from_axis(st.axis(axis), st.ts_s, Stage::axis_name(axis)).with_pid(pid);
+      const SensitivityPeak peak = sensitivity_peak(loop);
+      const PidGains d = sensitivity_peak_gradient(loop, peak);
+      const double an[3] = {d.kp, d.ki, d.kd};
+      for (int i = 0; i < 3; ++i) {
+        const auto ms = [&](double h) {
+          PidGains g = pid;
+          (i == 0 ? g.kp : i == 1 ? g.ki : g.kd) += h;
+          return sensitivity_peak(loop.with_pid(g)).ms;
+        };
+        const double x = i == 0 ? pid.kp : i == 1 ? pid.ki : pid.kd, h = 1e-4 * x;
+        const double fd = (ms(h) - ms(-h)) / (2.0 * h);
+        INFO("axis " << axis << " gain " << i << ": analytic " << an[i] << ", difference " << fd
+                     << ", Ms " << peak.ms);
+        // The golden-section refinement of the peak is good to ~1e-8 in Ms: 1e-5 relative of a
+        // partial, or of the largest one.
+        const double big = std::max({std::abs(an[0]), std::abs(an[1]), std::abs(an[2])});
+        CHECK(std::abs(an[i] - fd) <= 1e-5 * std::max(std::abs(fd), 1e-2 * big));
+      }
+    }
+  }
 }

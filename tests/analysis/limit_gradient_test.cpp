@@ -262,3 +262,44 @@ TEST_CASE("sensitivity peak gradient: against central differences of the swept p
     }
   }
 }
+
+TEST_CASE("limit gradient: peak |u| against central differences", "[gradient][analysis]") {
+  LimitGradientOptions o;
+  o.u_peak = true;
+  for (const Point& p0 :
+       {stiff_point(ControllerKind::tdilc, 2), serial_point(ControllerKind::pdilc, 3)}) {
+    const LimitGradient g = gradient_at(p0, o);
+    REQUIRE(g.solved);
+    for (int a = 0; a < 2; ++a) {
+      const auto params = parameters(p0.cutoff_hz > 0.0);
+      double largest = 0.0;
+      for (const auto& par : params)
+        largest = std::max(largest, std::abs(par.partial(g.u_peak_gradient[a])));
+      REQUIRE(largest > 0.0);
+      for (const auto& par : params) {
+        Point p = p0;
+        const double x = par.value(p), an = par.partial(g.u_peak_gradient[a]);
+        // |u| at the peak's sample k* (the max over samples switches samples under larger
+        // steps): a step that moves it by 1e-4 of itself, at most 1 % of the parameter.
+        const std::size_t k = g.u_peak_sample[a];
+        const auto u_at = [&](const Point& q) {
+          const LimitGradient r = gradient_at(q);
+          return std::abs((a == 0 ? r.trial.x : r.trial.y).u[k]);
+        };
+        const double h =
+            std::min(1e-4 * g.u_peak[a] / std::max(std::abs(an), 1e-300), 1e-2 * std::abs(x));
+        const auto central = [&](double step) {
+          par.value(p) = x + step;
+          const double up = u_at(p);
+          par.value(p) = x - step;
+          return (up - u_at(p)) / (2.0 * step);
+        };
+        const double fd = (4.0 * central(0.5 * h) - central(h)) / 3.0;
+        INFO("axis " << a << " (sample " << g.u_peak_sample[a] << ", |u| " << g.u_peak[a]
+                     << ", step " << h << "), " << par.name << ": analytic " << an
+                     << ", central difference " << fd);
+        CHECK(std::abs(an - fd) <= 1e-5 * std::max(std::abs(fd), 1e-3 * largest));
+      }
+    }
+  }
+}

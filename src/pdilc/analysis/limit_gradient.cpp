@@ -101,58 +101,62 @@ bool limit_gradient_applies(const LearningStep& step, std::string* why) {
   return true;
 }
 
-LimitGradient limit_gradient(LearningStep& step, const LimitGradientOptions& o) {
-  std::string why;
-  require(limit_gradient_applies(step, &why), "limit gradient: ", why);
-  const LearningSetup& s = step.setup();
-  const TrialRunner& runner = step.runner();
-  const std::size_t N = runner.size();
-  LimitGradient out;
-  const auto solved = [&](const FixedPointSolve& f) {
-    out.applications += f.applications;
-    out.residual = std::max(out.residual, f.residual);
-    return f.converged;
-  };
-  bool ok = true;
+namespace {
 
-  // The limit: v = (I - G)^{-1} c per axis, c from the feedback-only error.
-  TrialTrace t0;
-  step.run_trial(nullptr, t0, ContourMode::none);
+// A functional J of the limit's trial, per axis: dJ/dy, dJ/dl (the learned signal in time, as
+// the trial applied it) and its explicit partials in the PID coefficients (ce, cs, cp). An empty
+// gy means the axis does not enter J.
+struct TrialFunctional {
+  std::vector<double> gy[2], gl[2];
+  double dc[2][3] = {{0, 0, 0}, {0, 0, 0}};
+};
+
+// The limit of one step, solved, with what its sensitivities need.
+struct SolvedLimit {
   std::unique_ptr<LiftedIteration> it[2];
   LinearMap G[2];
-  std::vector<double> v[2];
-  out.learned = step.zero_tables();
-  for (int a = 0; a < 2; ++a) {
-    it[a] = std::make_unique<LiftedIteration>(runner.axis(a).linear_loop(), s, a, N);
-    G[a] = as_linear_map(*it[a]);
-    std::vector<double> c(it[a]->dim());
-    it[a]->constant_term((a == 0 ? t0.x : t0.y).e.data(), c.data());
-    ok = solved(solve_fixed_point(G[a], false, c, v[a], o.tolerance, o.max_applications)) && ok;
-    it[a]->extend_and_filter(v[a].data(), out.learned[a].data());
-  }
-  TrialTrace t;
-  step.run_trial(&out.learned, t, ContourMode::per_sample);
-  out.rms_x = t.rms_x, out.rms_y = t.rms_y, out.rms_contour = t.rms_contour;
-  out.objective = t.rms_contour + o.weight_axes * (t.rms_x + t.rms_y);
-  for (int a = 0; a < 2; ++a)
-    for (double u : (a == 0 ? t.x.u : t.y.u)) out.u_peak[a] = std::max(out.u_peak[a], std::abs(u));
+  std::vector<double> v[2];  // the pre-filter fixed points
+  TrialTrace trial;          // the trial applying the limit
+};
 
-  std::vector<double> g[2];
-  output_gradient(runner, t, o, g);
-  LimitPartials& d = out.gradient;
+// The PID's error in the trial (serial: the PID sees r + l).
+std::vector<double> pid_error(const AxisTrace& at, Architecture arch) {
+  std::vector<double> e = at.e;
+  if (arch == Architecture::serial && !at.l.empty())
+    for (std::size_t k = 0; k < e.size(); ++k) e[k] += at.l[k];
+  return e;
+}
+
+// dJ/dtheta for the functional f (one adjoint solve per axis that enters it); accumulates the
+// solves' statistics into out, false when a solve stopped short.
+bool differentiate(const LearningStep& step, SolvedLimit& L, const TrialFunctional& f,
+                   const LimitGradientOptions& o, LimitGradient& out, LimitPartials& d) {
+  const LearningSetup& s = step.setup();
+  const std::size_t N = step.runner().size();
   const double ts = s.ts_s;
+  bool ok = true;
+  d = LimitPartials{};
   for (int a = 0; a < 2; ++a) {
-    LiftedIteration& L = *it[a];
-    const LiftedIteration::Part& part = L.parts().front();
-    const std::size_t T = L.table_size(), m = static_cast<std::size_t>(L.lead());
-    const AxisTrace& at = a == 0 ? t.x : t.y;
-    // The adjoint: (I - G)^T lambda = E^T Q^T Phi^T P^T g.
-    std::vector<double> tmp(N), wt(T), mu(L.dim()), lambda;
-    L.closed_loop_transpose(g[a].data(), tmp.data());
-    L.to_time_transpose(tmp.data(), wt.data());
-    L.filter_transpose(wt.data(), mu.data());
-    ok = solved(solve_fixed_point(G[a], true, mu, lambda, o.tolerance, o.max_applications)) && ok;
-    // psi = g - Psi^T A^T lambda: the sensitivity of J to the trial's output at a fixed table.
+    if (f.gy[a].empty()) continue;
+    LiftedIteration& it = *L.it[a];
+    const LiftedIteration::Part& part = it.parts().front();
+    const std::size_t T = it.table_size(), m = static_cast<std::size_t>(it.lead());
+    const AxisTrace& at = a == 0 ? L.trial.x : L.trial.y;
+    const std::vector<double>& gy = f.gy[a];
+    const std::vector<double>& gl = f.gl[a];
+    // The adjoint: (I - G)^T lambda = E^T Q^T Phi^T (P^T gy + gl).
+    std::vector<double> tmp(N), wt(T), mu(it.dim()), lambda;
+    it.closed_loop_transpose(gy.data(), tmp.data());
+    if (!gl.empty())
+      for (std::size_t k = 0; k < N; ++k) tmp[k] += gl[k];
+    it.to_time_transpose(tmp.data(), wt.data());
+    it.filter_transpose(wt.data(), mu.data());
+    const FixedPointSolve sol =
+        solve_fixed_point(L.G[a], true, mu, lambda, o.tolerance, o.max_applications);
+    out.applications += sol.applications;
+    out.residual = std::max(out.residual, sol.residual);
+    ok = sol.converged && ok;
+    // psi = gy - Psi^T A^T lambda: the sensitivity of J to the trial's output at a fixed table.
     const std::size_t rows = part.available;
     std::vector<double> egl(std::max(rows, N), 0.0), psi(N);
     for (std::size_t i = 0; i < part.updated; ++i) {
@@ -160,26 +164,25 @@ LimitGradient limit_gradient(LearningStep& step, const LimitGradientOptions& o) 
       egl[i + m] += c.a * lambda[i];
       egl[i + m - 1] += c.b * lambda[i];
     }
-    L.to_grid_transpose(egl.data(), tmp.data());
-    for (std::size_t k = 0; k < N; ++k) psi[k] = g[a][k] - tmp[k];
+    it.to_grid_transpose(egl.data(), tmp.data());
+    for (std::size_t k = 0; k < N; ++k) psi[k] = gy[k] - tmp[k];
 
     // Feedback: dy/dce = P e_pid, dy/dcs = P S, dy/dcp = P e_pid(k - 1), P from feedforward.
-    const LoopModel feedforward(runner.axis(a).linear_loop(), Architecture::parallel, N);
+    const LoopModel feedforward(step.runner().axis(a).linear_loop(), Architecture::parallel, N);
     std::vector<double> phi(N);
     feedforward.apply_transpose(psi.data(), phi.data());
-    double dce = 0.0, dcs = 0.0, dcp = 0.0, sum = 0.0, prev = 0.0;
+    const std::vector<double> e = pid_error(at, s.architecture);
+    double dce = f.dc[a][0], dcs = f.dc[a][1], dcp = f.dc[a][2], sum = 0.0, prev = 0.0;
     for (std::size_t k = 0; k < N; ++k) {
-      const double e =
-          at.e[k] + (s.architecture == Architecture::serial && !at.l.empty() ? at.l[k] : 0.0);
-      sum += e;
-      dce += phi[k] * e, dcs += phi[k] * sum, dcp += phi[k] * prev;
-      prev = e;
+      sum += e[k];
+      dce += phi[k] * e[k], dcs += phi[k] * sum, dcp += phi[k] * prev;
+      prev = e[k];
     }
     d.feedback[a] = {dce, ts * dcs, (dce - dcp) / ts};
 
     // Learning gains: dF(i)/da_i = e_g(i + m), dF(i)/db_i = e_g(i + m - 1).
     std::vector<double> eg(std::max(rows, N));
-    L.to_grid(at.e.data(), eg.data());
+    it.to_grid(at.e.data(), eg.data());
     double da[2] = {0, 0}, db[2] = {0, 0};  // [0] the inner entries (h = step), [1] the rests
     for (std::size_t i = 0; i < part.updated; ++i) {
       const int k = i >= part.inner_begin && i < part.inner_end ? 0 : 1;
@@ -190,27 +193,108 @@ LimitGradient limit_gradient(LearningStep& step, const LimitGradientOptions& o) 
     d.learning[a] = {da[0] + da[1], 0.5 * (h[0] * (da[0] + db[0]) + h[1] * (da[1] + db[1])),
                      (da[0] - db[0]) / h[0] + (da[1] - db[1]) / h[1]};
 
-    // Q: a change dw of the table moves F by R dw - A Psi P Phi dw and the output by P Phi dw:
-    // dJ = lambda . R dw + chi . dw, chi = Phi^T P^T psi.
+    // Q: a change dw of the table moves F by R dw - A Psi P Phi dw, the output by P Phi dw and
+    // the learned signal by Phi dw: dJ = lambda . R dw + chi . dw, chi = Phi^T (P^T psi + gl).
     std::vector<double> chi(T);
-    L.closed_loop_transpose(psi.data(), tmp.data());
-    L.to_time_transpose(tmp.data(), chi.data());
+    it.closed_loop_transpose(psi.data(), tmp.data());
+    if (!gl.empty())
+      for (std::size_t k = 0; k < N; ++k) tmp[k] += gl[k];
+    it.to_time_transpose(tmp.data(), chi.data());
     const auto q_term = [&](const std::vector<double>& dw) {
       double r = dot(chi, dw);
       for (std::size_t i = 0; i < part.updated; ++i) r += lambda[i] * dw[i];
       return r;
     };
-    const QFilterSpec& qs = s.q.spec();
-    if (qs.kind != QFilterSpec::Kind::lowpass) {
+    if (s.q.spec().kind != QFilterSpec::Kind::lowpass) {
       // Q = f I (identity: f = 1, the derivative from below): dQ/df E v = E v.
       std::vector<double> dw;
-      table_of(L, QFilter(), v[a], dw);
+      table_of(it, QFilter(), L.v[a], dw);
       if (part.pinned) dw.front() = dw.back() = 0.0;
       d.forgetting += q_term(dw);
     } else {
-      d.cutoff_hz += q_term(cutoff_derivative(L, s.q, v[a], o.cutoff_relative_step));
+      d.cutoff_hz += q_term(cutoff_derivative(it, s.q, L.v[a], o.cutoff_relative_step));
     }
   }
+  return ok;
+}
+
+// J = sign(u(k*)) u(k*) of axis a at its peak sample k*, u = ce e + cs S + cp e(k-1) (+ l in
+// the parallel architecture), e the PID's error r_pid - y (r_pid = r, serial r + l).
+TrialFunctional peak_input(const LearningStep& step, const SolvedLimit& L, int a,
+                           std::size_t& sample) {
+  const AxisTrace& at = a == 0 ? L.trial.x : L.trial.y;
+  const std::size_t N = at.u.size();
+  std::size_t k = 0;
+  for (std::size_t j = 1; j < N; ++j)
+    if (std::abs(at.u[j]) > std::abs(at.u[k])) k = j;
+  sample = k;
+  const double sg = at.u[k] < 0.0 ? -1.0 : 1.0;
+  const PidCoefficients& c = step.runner().axis(a).linear_loop().coeffs;
+  const bool serial = step.setup().architecture == Architecture::serial;
+  TrialFunctional f;
+  std::vector<double> de(N, 0.0);  // du(k*)/de(j)
+  for (std::size_t j = 0; j <= k; ++j) de[j] = sg * c.cs;
+  de[k] += sg * c.ce;
+  if (k > 0) de[k - 1] += sg * c.cp;
+  f.gy[a].resize(N);
+  for (std::size_t j = 0; j < N; ++j) f.gy[a][j] = -de[j];
+  if (serial) {
+    f.gl[a] = de;
+  } else {
+    f.gl[a].assign(N, 0.0);
+    f.gl[a][k] = sg;
+  }
+  const std::vector<double> e = pid_error(at, step.setup().architecture);
+  double sum = 0.0;
+  for (std::size_t j = 0; j <= k; ++j) sum += e[j];
+  f.dc[a][0] = sg * e[k], f.dc[a][1] = sg * sum, f.dc[a][2] = k > 0 ? sg * e[k - 1] : 0.0;
+  return f;
+}
+
+}  // namespace
+
+LimitGradient limit_gradient(LearningStep& step, const LimitGradientOptions& o) {
+  std::string why;
+  require(limit_gradient_applies(step, &why), "limit gradient: ", why);
+  const LearningSetup& s = step.setup();
+  const TrialRunner& runner = step.runner();
+  const std::size_t N = runner.size();
+  LimitGradient out;
+  bool ok = true;
+
+  // The limit: v = (I - G)^{-1} c per axis, c from the feedback-only error.
+  SolvedLimit L;
+  TrialTrace t0;
+  step.run_trial(nullptr, t0, ContourMode::none);
+  out.learned = step.zero_tables();
+  for (int a = 0; a < 2; ++a) {
+    L.it[a] = std::make_unique<LiftedIteration>(runner.axis(a).linear_loop(), s, a, N);
+    L.G[a] = as_linear_map(*L.it[a]);
+    std::vector<double> c(L.it[a]->dim());
+    L.it[a]->constant_term((a == 0 ? t0.x : t0.y).e.data(), c.data());
+    const FixedPointSolve sol =
+        solve_fixed_point(L.G[a], false, c, L.v[a], o.tolerance, o.max_applications);
+    out.applications += sol.applications;
+    out.residual = std::max(out.residual, sol.residual);
+    ok = sol.converged && ok;
+    L.it[a]->extend_and_filter(L.v[a].data(), out.learned[a].data());
+  }
+  TrialTrace& t = L.trial;
+  step.run_trial(&out.learned, t, ContourMode::per_sample);
+  out.rms_x = t.rms_x, out.rms_y = t.rms_y, out.rms_contour = t.rms_contour;
+  out.objective = t.rms_contour + o.weight_axes * (t.rms_x + t.rms_y);
+  for (int a = 0; a < 2; ++a)
+    for (double u : (a == 0 ? t.x.u : t.y.u)) out.u_peak[a] = std::max(out.u_peak[a], std::abs(u));
+
+  TrialFunctional f;
+  output_gradient(runner, t, o, f.gy);
+  ok = differentiate(step, L, f, o, out, out.gradient) && ok;
+  if (o.u_peak)
+    for (int a = 0; a < 2; ++a) {
+      const TrialFunctional fu = peak_input(step, L, a, out.u_peak_sample[a]);
+      ok = differentiate(step, L, fu, o, out, out.u_peak_gradient[a]) && ok;
+    }
+  out.trial = std::move(L.trial);
   out.solved = ok;
   if (!ok)
     out.message = "a linear solve of the limit's sensitivity stopped at relative residual " +

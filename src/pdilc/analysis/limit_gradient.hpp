@@ -37,6 +37,9 @@ struct LimitGradientOptions {
   int max_applications = 4000;         // of G per solve
   double contour_step_um = 1e-6;       // central difference of the signed contour distance
   double cutoff_relative_step = 1e-3;  // of the Q cutoff's Richardson difference
+  // Also the gradients of each axis' peak |u| of the limit's trial (at its sample: one more
+  // adjoint solve per axis).
+  bool u_peak = false;
 };
 
 // dJ/dtheta in the physical units of each parameter.
@@ -56,7 +59,12 @@ struct LimitGradient {
   double residual = 0.0;  // the larger relative residual of the four solves
   int applications = 0;   // of G and G^T in total
   Tables learned;         // the limit's tables
+  TrialTrace trial;       // the trial applying them (per-sample contour error)
   LimitPartials gradient;
+  // With options.u_peak: d max|u| / dtheta of each axis at its peak sample (the gradient of
+  // |u(k*)| with k* held: the peak's envelope where it is a single sample).
+  LimitPartials u_peak_gradient[2];
+  std::size_t u_peak_sample[2] = {0, 0};
 };
 
 // Whether limit_gradient() applies to this step (and if not, why not in `why`).

@@ -3,12 +3,15 @@
 // the directly solved limit against the learning limit the tuner iterates to.
 #include "pdilc/analysis/limit_gradient.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <functional>
 #include <string>
 
+#include "pdilc/analysis/krylov.hpp"
+#include "pdilc/analysis/lifted_operator.hpp"
 #include "pdilc/analysis/sensitivity_gradient.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/plants/stage_file.hpp"
@@ -38,10 +41,13 @@ QFilterSpec q_of(const Point& p) {
   return q;
 }
 
-LimitGradient gradient_at(const Point& p, const LimitGradientOptions& o = {}) {
+Stage stage_of(const Point& p) {
   Stage st = builtin_paper_stage();
   for (int a = 0; a < 2; ++a) st.axis(a).feedback = p.fb[a];
-  const Trajectory tr = test::short_triangle(st);
+  return st;
+}
+
+LearningSettings settings_of(const Point& p) {
   LearningSettings s;
   s.controller = p.controller;
   s.architecture = p.arch;
@@ -49,7 +55,17 @@ LimitGradient gradient_at(const Point& p, const LimitGradientOptions& o = {}) {
   s.q = q_of(p);
   s.gains_x = p.learn[0];
   s.gains_y = p.learn[1];
-  LearningStep step(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
+  return s;
+}
+
+LearningStep step_of(const Point& p, const Trajectory& tr) {
+  const Stage st = stage_of(p);
+  return LearningStep(TrialRunner(st, tr, Integrator::exact),
+                      resolve_learning(st, tr, settings_of(p)));
+}
+
+LimitGradient gradient_at(const Point& p, const LimitGradientOptions& o = {}) {
+  LearningStep step = step_of(p, test::short_triangle(builtin_paper_stage()));
   return limit_gradient(step, o);
 }
 
@@ -86,6 +102,12 @@ std::vector<Parameter> parameters(bool lowpass) {
   return v;
 }
 
+double largest_partial(const std::vector<Parameter>& params, const LimitPartials& d) {
+  double largest = 0.0;
+  for (const auto& par : params) largest = std::max(largest, std::abs(par.partial(d)));
+  return largest;
+}
+
 // Every partial against a Richardson-extrapolated central difference (truncation O(h^4); the
 // limit is solved to 1e-11, so rounding stays ~1e-7 of the partial).
 void check_gradient(const Point& p0) {
@@ -94,8 +116,7 @@ void check_gradient(const Point& p0) {
   REQUIRE(g.solved);
   REQUIRE(g.rms_contour > 0.0);
   const auto params = parameters(p0.cutoff_hz > 0.0);
-  double largest = 0.0;
-  for (const auto& par : params) largest = std::max(largest, std::abs(par.partial(g.gradient)));
+  const double largest = largest_partial(params, g.gradient);
   REQUIRE(largest > 0.0);
   for (const auto& par : params) {
     Point p = p0;
@@ -272,9 +293,7 @@ TEST_CASE("limit gradient: peak |u| against central differences", "[gradient][an
     REQUIRE(g.solved);
     for (int a = 0; a < 2; ++a) {
       const auto params = parameters(p0.cutoff_hz > 0.0);
-      double largest = 0.0;
-      for (const auto& par : params)
-        largest = std::max(largest, std::abs(par.partial(g.u_peak_gradient[a])));
+      const double largest = largest_partial(params, g.u_peak_gradient[a]);
       REQUIRE(largest > 0.0);
       for (const auto& par : params) {
         Point p = p0;
@@ -298,6 +317,56 @@ TEST_CASE("limit gradient: peak |u| against central differences", "[gradient][an
         INFO("axis " << a << " (sample " << g.u_peak_sample[a] << ", |u| " << g.u_peak[a]
                      << ", step " << h << "), " << par.name << ": analytic " << an
                      << ", central difference " << fd);
+        CHECK(std::abs(an - fd) <= 1e-5 * std::max(std::abs(fd), 1e-3 * largest));
+      }
+    }
+  }
+}
+
+TEST_CASE("2-norm gradient: dsigma = u^T dG v against differences of a dense SVD",
+          "[gradient][analysis]") {
+  // A trial short enough (~300 samples) for G as a dense matrix and its exact SVD.
+  Stage st = builtin_paper_stage();
+  TriangleSpec ts = default_triangle_spec();
+  ts.motion.length_um = 4.0, ts.motion.speed_um_s = 30.0, ts.motion.accel_time_s = 0.03;
+  ts.motion.dwell_s = 0.02, ts.height_um = 2.0, ts.round_um = 0.5;
+  const Trajectory tr = make_triangle(st.ts_s, ts);
+  REQUIRE(tr.size() < 500);
+  const auto sigma_at = [&](const Point& p, int axis, Eigen::VectorXd* right) {
+    const Stage s = stage_of(p);
+    const LearningSetup setup = resolve_learning(s, tr, settings_of(p));
+    LiftedIteration it(AxisLoop::from_axis(s.axis(axis), s.ts_s, Stage::axis_name(axis)), setup,
+                       axis, tr.size());
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(dense_iteration_matrix(it), Eigen::ComputeThinV);
+    if (right) *right = svd.matrixV().col(0);
+    return svd.singularValues()(0);
+  };
+  for (const Point& p0 :
+       {stiff_point(ControllerKind::tdilc, 2), serial_point(ControllerKind::pdilc, 1)}) {
+    for (int axis = 0; axis < 2; ++axis) {
+      Eigen::VectorXd v;
+      const double sigma = sigma_at(p0, axis, &v);
+      LearningStep step = step_of(p0, tr);
+      const Norm2Gradient g =
+          norm2_gradient(step, axis, std::vector<double>(v.data(), v.data() + v.size()));
+      CHECK(g.sigma == Approx(sigma).epsilon(1e-12));
+      const auto params = parameters(p0.cutoff_hz > 0.0);
+      const double largest = largest_partial(params, g.gradient);
+      REQUIRE(largest > 0.0);
+      for (const auto& par : params) {
+        Point p = p0;
+        const double x = par.value(p), an = par.partial(g.gradient);
+        const double h =
+            std::min(1e-5 * sigma / std::max(std::abs(an), 1e-300), 1e-2 * std::abs(x));
+        const auto central = [&](double step_size) {
+          par.value(p) = x + step_size;
+          const double sp = sigma_at(p, axis, nullptr);
+          par.value(p) = x - step_size;
+          return (sp - sigma_at(p, axis, nullptr)) / (2.0 * step_size);
+        };
+        const double fd = (4.0 * central(0.5 * h) - central(h)) / 3.0;
+        INFO("axis " << axis << ", " << par.name << ": analytic " << an << ", difference " << fd
+                     << ", sigma " << sigma);
         CHECK(std::abs(an - fd) <= 1e-5 * std::max(std::abs(fd), 1e-3 * largest));
       }
     }

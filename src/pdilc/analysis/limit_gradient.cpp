@@ -109,6 +109,8 @@ namespace {
 struct TrialFunctional {
   std::vector<double> gy[2], gl[2];
   double dc[2][3] = {{0, 0, 0}, {0, 0, 0}};
+  // Given multipliers (skip the adjoint solve): the left singular vector of a 2-norm.
+  std::vector<double> lambda[2];
 };
 
 // The limit of one step, solved, with what its sensitivities need.
@@ -145,17 +147,19 @@ bool differentiate(const LearningStep& step, SolvedLimit& L, const TrialFunction
     const std::vector<double>& gy = f.gy[a];
     const std::vector<double>& gl = f.gl[a];
     // The adjoint: (I - G)^T lambda = E^T Q^T Phi^T (P^T gy + gl).
-    std::vector<double> tmp(N), wt(T), mu(it.dim()), lambda;
-    it.closed_loop_transpose(gy.data(), tmp.data());
-    if (!gl.empty())
-      for (std::size_t k = 0; k < N; ++k) tmp[k] += gl[k];
-    it.to_time_transpose(tmp.data(), wt.data());
-    it.filter_transpose(wt.data(), mu.data());
-    const FixedPointSolve sol =
-        solve_fixed_point(L.G[a], true, mu, lambda, o.tolerance, o.max_applications);
-    out.applications += sol.applications;
-    out.residual = std::max(out.residual, sol.residual);
-    ok = sol.converged && ok;
+    std::vector<double> tmp(N), wt(T), mu(it.dim()), lambda = f.lambda[a];
+    if (lambda.empty()) {
+      it.closed_loop_transpose(gy.data(), tmp.data());
+      if (!gl.empty())
+        for (std::size_t k = 0; k < N; ++k) tmp[k] += gl[k];
+      it.to_time_transpose(tmp.data(), wt.data());
+      it.filter_transpose(wt.data(), mu.data());
+      const FixedPointSolve sol =
+          solve_fixed_point(L.G[a], true, mu, lambda, o.tolerance, o.max_applications);
+      out.applications += sol.applications;
+      out.residual = std::max(out.residual, sol.residual);
+      ok = sol.converged && ok;
+    }
     // psi = gy - Psi^T A^T lambda: the sensitivity of J to the trial's output at a fixed table.
     const std::size_t rows = part.available;
     std::vector<double> egl(std::max(rows, N), 0.0), psi(N);
@@ -299,6 +303,48 @@ LimitGradient limit_gradient(LearningStep& step, const LimitGradientOptions& o) 
   if (!ok)
     out.message = "a linear solve of the limit's sensitivity stopped at relative residual " +
                   std::to_string(out.residual);
+  return out;
+}
+
+Norm2Gradient norm2_gradient(LearningStep& step, int axis, const std::vector<double>& right,
+                             const LimitGradientOptions& o) {
+  std::string why;
+  require(limit_gradient_applies(step, &why), "2-norm gradient: ", why);
+  require(axis == 0 || axis == 1, "2-norm gradient: axis ", axis, ": expected 0 (x) or 1 (y)");
+  const std::size_t N = step.runner().size();
+  SolvedLimit L;
+  L.it[axis] = std::make_unique<LiftedIteration>(step.runner().axis(axis).linear_loop(),
+                                                 step.setup(), axis, N);
+  LiftedIteration& it = *L.it[axis];
+  L.G[axis] = as_linear_map(it);
+  require(right.size() == it.dim(), "2-norm gradient: the singular vector has ", right.size(),
+          " entries: expected ", it.dim());
+  // v normalised, G v = sigma u.
+  double nv = 0.0;
+  for (double x : right) nv += x * x;
+  nv = std::sqrt(nv);
+  require(nv > 0.0, "2-norm gradient: the singular vector is zero");
+  L.v[axis] = right;
+  for (double& x : L.v[axis]) x /= nv;
+  TrialFunctional f;
+  f.lambda[axis].resize(it.dim());
+  it.apply(L.v[axis].data(), f.lambda[axis].data());
+  Norm2Gradient out;
+  for (double x : f.lambda[axis]) out.sigma += x * x;
+  out.sigma = std::sqrt(out.sigma);
+  require(out.sigma > 0.0, "2-norm gradient: G v = 0");
+  for (double& x : f.lambda[axis]) x /= out.sigma;
+  // The response of G's trial: zero reference, the learned signal Phi Q E v, e = -y.
+  AxisTrace& at = axis == 0 ? L.trial.x : L.trial.y;
+  std::vector<double> w(it.table_size());
+  it.extend_and_filter(L.v[axis].data(), w.data());
+  at.l.resize(N), at.y.resize(N), at.e.resize(N);
+  it.to_time(w.data(), at.l.data());
+  it.closed_loop(at.l.data(), at.y.data());
+  for (std::size_t k = 0; k < N; ++k) at.e[k] = -at.y[k];
+  f.gy[axis].assign(N, 0.0);
+  LimitGradient scratch;
+  differentiate(step, L, f, o, scratch, out.gradient);
   return out;
 }
 

@@ -67,6 +67,17 @@ struct LimitGradient {
   std::size_t u_peak_sample[2] = {0, 0};
 };
 
+// The gradient of a singular value sigma = ||G v|| of one axis' lifted iteration at its right
+// singular vector v (the 2-norm at the top one, e.g. from Lanczos on G^T G): where sigma is
+// simple, dsigma = u^T dG v with u = G v / sigma, and dG v is the derivative of G's trial (zero
+// reference, learned signal Phi Q E v) by the same closed-form partials.
+struct Norm2Gradient {
+  double sigma = 0.0;  // ||G v|| / ||v||
+  LimitPartials gradient;
+};
+Norm2Gradient norm2_gradient(LearningStep& step, int axis, const std::vector<double>& right,
+                             const LimitGradientOptions& options = {});
+
 // Whether limit_gradient() applies to this step (and if not, why not in `why`).
 bool limit_gradient_applies(const LearningStep& step, std::string* why = nullptr);
 

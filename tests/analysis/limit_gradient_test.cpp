@@ -64,7 +64,15 @@ LearningStep step_of(const Point& p, const Trajectory& tr) {
                       resolve_learning(st, tr, settings_of(p)));
 }
 
-LimitGradient gradient_at(const Point& p, const LimitGradientOptions& o = {}) {
+// The solves to 1e-11 (reached on the short triangle), below the default 1e-10, so that the
+// differences of J are not limited by them.
+LimitGradientOptions tight() {
+  LimitGradientOptions o;
+  o.tolerance = 1e-11;
+  return o;
+}
+
+LimitGradient gradient_at(const Point& p, const LimitGradientOptions& o = tight()) {
   LearningStep step = step_of(p, test::short_triangle(builtin_paper_stage()));
   return limit_gradient(step, o);
 }
@@ -285,7 +293,7 @@ TEST_CASE("sensitivity peak gradient: against central differences of the swept p
 }
 
 TEST_CASE("limit gradient: peak |u| against central differences", "[gradient][analysis]") {
-  LimitGradientOptions o;
+  LimitGradientOptions o = tight();
   o.u_peak = true;
   for (const Point& p0 :
        {stiff_point(ControllerKind::tdilc, 2), serial_point(ControllerKind::pdilc, 3)}) {

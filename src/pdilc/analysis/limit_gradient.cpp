@@ -8,6 +8,7 @@
 #include "pdilc/analysis/fixed_point_solve.hpp"
 #include "pdilc/analysis/lifted_operator.hpp"
 #include "pdilc/base/error.hpp"
+#include "pdilc/base/text_format.hpp"
 #include "pdilc/learning/loop_model.hpp"
 
 namespace pdilc {
@@ -302,7 +303,8 @@ LimitGradient limit_gradient(LearningStep& step, const LimitGradientOptions& o) 
   out.solved = ok;
   if (!ok)
     out.message = "a linear solve of the limit's sensitivity stopped at relative residual " +
-                  std::to_string(out.residual);
+                  format_number("%.3g", out.residual) + " after " +
+                  std::to_string(out.applications) + " applications";
   return out;
 }
 

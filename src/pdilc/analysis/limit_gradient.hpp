@@ -32,8 +32,10 @@
 namespace pdilc {
 
 struct LimitGradientOptions {
-  double weight_axes = 0.0;            // J = contour RMS + weight_axes (rms_x + rms_y)
-  double tolerance = 1e-11;            // relative residual of the forward and adjoint solves
+  double weight_axes = 0.0;  // J = contour RMS + weight_axes (rms_x + rms_y)
+  // Relative residual of the forward and adjoint solves: 1e-10 is reached in ~130 applications
+  // at 6000 samples (bench_gradient); 1e-11 there is below the rounding floor of (I - G) x.
+  double tolerance = 1e-10;
   int max_applications = 4000;         // of G per solve
   double contour_step_um = 1e-6;       // central difference of the signed contour distance
   double cutoff_relative_step = 1e-3;  // of the Q cutoff's Richardson difference

@@ -260,6 +260,18 @@ TEST_CASE("limit gradient: refused where the map is not the PD-type linear map",
   LearningStep step(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
   CHECK_THROWS_WITH(limit_gradient(step),
                     Catch::Contains("limit gradient: PDILC with --index measured"));
+  CHECK_THROWS_WITH(norm2_gradient(step, 0, {}),
+                    Catch::Contains("2-norm gradient: PDILC with --index measured"));
+  s.controller = ControllerKind::ccilc;
+  LearningStep cc(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
+  CHECK_THROWS_WITH(limit_gradient(cc),
+                    "limit gradient: only TDILC and PDILC have the exact limit gradient");
+  s.controller = ControllerKind::tdilc;
+  LearningStep td(TrialRunner(st, tr, Integrator::exact), resolve_learning(st, tr, s));
+  CHECK_THROWS_WITH(norm2_gradient(td, 2, {}), "2-norm gradient: axis 2: expected 0 (x) or 1 (y)");
+  CHECK_THROWS_WITH(
+      norm2_gradient(td, 0, {1.0, 2.0}),
+      Catch::Contains("2-norm gradient: the singular vector has 2 entries: expected"));
 }
 
 TEST_CASE("sensitivity peak gradient: against central differences of the swept peak",

@@ -211,8 +211,9 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   // Configs written before the limit's tables were exported have no source: their tables are
   // the tuned run's last.
   c.feedforward_source = ff.string_or("source", "iterations");
-  if (c.feedforward_source != "limit" && c.feedforward_source != "iterations")
-    ff.fail_at("source", "expected \"limit\" or \"iterations\"");
+  if (c.feedforward_source != "limit" && c.feedforward_source != "iterations" &&
+      c.feedforward_source != "trials")
+    ff.fail_at("source", "expected \"limit\", \"iterations\" or \"trials\"");
   const std::string index = ff.string_or("index", "");
   const bool pd = c.learning.controller == ControllerKind::pdilc;
   if (index != (pd ? "master_position" : "time"))

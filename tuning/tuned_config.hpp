@@ -37,7 +37,8 @@ struct TunedConfig {
   // rest_after act at the trajectory's last rest_after samples (PositionTable).
   std::vector<double> feedforward[2];
   // Where the tables come from: "limit" (the learning limit l_inf = map(l_inf), what the tuned
-  // gains converge to) or "iterations" (the last of `learning.iterations` trials).
+  // gains converge to), "iterations" (the last of `learning.iterations` trials) or "trials"
+  // (learned from trials measured on the machine: `pdilc learn`).
   std::string feedforward_source = "iterations";
   PositionGrid grid;  // PDILC only
   std::size_t rest_before = 0, rest_after = 0;

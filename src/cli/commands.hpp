@@ -19,5 +19,6 @@ void add_identify_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);
 void add_export_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
+void add_learn_command(CLI::App& app);
 
 }  // namespace pdilc::cli

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   add_analyze_command(app);
   // SUBCOMMANDS
   add_export_command(app);
+  add_learn_command(app);
   add_compare_command(app);
   add_identify_command(app);
   int status = 0;

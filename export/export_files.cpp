@@ -49,8 +49,8 @@ bool has(const std::vector<ExportFormat>& v, ExportFormat f) {
 
 // The closed-loop check's sim/ folder, or nothing (with a note) where it cannot be made: the
 // exact path simulates linear stages only, and the check needs the tuned trajectory.
-std::vector<ExportedFile> linuxcnc_check_files(const TunedConfig& config,
-                                               const ExportedController& c, const std::string& n,
+std::vector<ExportedFile> linuxcnc_check_files(const Stage& plant, const ExportedController& c,
+                                               const std::string& n,
                                                const std::optional<Trajectory>& trajectory,
                                                const std::string& trajectory_error,
                                                std::vector<std::string>* notes) {
@@ -61,7 +61,7 @@ std::vector<ExportedFile> linuxcnc_check_files(const TunedConfig& config,
     return std::vector<ExportedFile>{};
   };
   for (int a = 0; a < 2; ++a)
-    if (!config.stage.axis(a).is_linear())
+    if (!plant.axis(a).is_linear())
       return skip(std::string("axis ") + Stage::axis_name(a) +
                   " has actuator saturation or friction, which the exact simulation it is "
                   "compared with cannot represent");
@@ -72,7 +72,7 @@ std::vector<ExportedFile> linuxcnc_check_files(const TunedConfig& config,
     return skip("the trajectory " + tr.name + " has " + std::to_string(tr.size()) +
                 " samples, the time-indexed tables " + std::to_string(c.table_size) +
                 " (the trajectory file changed since the tune?)");
-  return linuxcnc_sim_files(c, config.stage, tr, n);
+  return linuxcnc_sim_files(c, plant, tr, n);
 }
 
 }  // namespace
@@ -167,7 +167,8 @@ std::vector<ExportedFile> render_export(const TunedConfig& config, const std::st
     files.push_back({std::string(linuxcnc::kFfComponent) + ".comp",
                      "HAL component source: the learned feedforward (halcompile --install)",
                      linuxcnc_ff_comp(c, n)});
-    for (auto& f : linuxcnc_check_files(config, c, n, tr, tr_error, notes))
+    const Stage plant = o.true_stage ? with_true_plants(config, *o.true_stage).stage : config.stage;
+    for (auto& f : linuxcnc_check_files(plant, c, n, tr, tr_error, notes))
       files.push_back(std::move(f));
   }
   if (has(o.formats, ExportFormat::c))

@@ -12,6 +12,7 @@
 // first written (atomically) into a staging directory inside the output directory, then renamed
 // into place; a failure removes the staging directory, so a failed export leaves no file, and
 // in particular no half-written one.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct ExportOptions {
   // 47). Empty: default_export_name() of the config's file name.
   std::string name;
   MachineUnits units = MachineUnits::mm;
+  // The plant of the closed-loop check's simulated stage (sim/pdilc_plant.comp) when it is not
+  // the config's model: the plants, delays, saturation and friction of this stage
+  // (with_true_plants(), tuned_trial.hpp). Unset: the config's own stage.
+  std::optional<Stage> true_stage;
   void validate() const;  // throws naming --out, --name or --format
 };
 

@@ -228,6 +228,54 @@ std::string run_sh(const ExportedController& c, const std::string& name, std::si
   return "#!/bin/sh\n" + comment_block(head, "# ") + body;
 }
 
+// The script's body; @NAME@ and @UNITS@ are filled in.
+const char* const kLearnBody = R"SH(set -eu
+cd "$(dirname "$0")"
+fail() { echo "learn.sh: $*" >&2; exit 1; }
+[ $# -ge 2 ] || fail "usage: sh learn.sh K CONFIG [--reset]"
+K=$1
+cfg=$2
+reset=${3:-}
+case "$K" in ''|*[!0-9]*) fail "K = '$K': expected a number of trials" ;; esac
+pdilc=${PDILC:-pdilc}
+command -v "$pdilc" >/dev/null 2>&1 || fail "$pdilc not found (set PDILC to the pdilc program)"
+mkdir -p learn
+j=1
+while [ "$j" -le "$K" ]; do
+  # The table of this trial: CONFIG's, exported and compiled into the component.
+  rm -rf "learn/export_$j"
+  "$pdilc" export "$cfg" --format linuxcnc --out "learn/export_$j" --name @NAME@     --machine-units @UNITS@ >/dev/null
+  cp "learn/export_$j/pdilc_ff.comp" ../pdilc_ff.comp
+  sh run.sh $reset >/dev/null
+  cp hal_record.txt "learn/trial_$j.txt"
+  rc=0
+  "$pdilc" learn "$cfg" --trial "learn/trial_$j.txt" --out "learn/config_$j.toml"     --machine-units @UNITS@ || rc=$?
+  [ "$rc" = 0 ] || fail "trial $j: pdilc learn exited with $rc; stopped (learn/learning_log.csv)"
+  cfg="learn/config_$j.toml"
+  j=$((j + 1))
+done
+echo "learn.sh: $K trials; the learning curve: $pdilc learn --log sim/learn/learning_log.csv"
+)SH";
+
+std::string learn_sh(const ExportedController& c, const std::string& name) {
+  std::vector<std::string> head =
+      export_preamble(c, "learning trial after trial in LinuxCNC's HAL");
+  head.push_back("");
+  head.push_back("Usage: PDILC=/path/to/pdilc sh learn.sh K CONFIG [--reset]");
+  head.push_back("K trials of the simulated stage, each with the tables of the config before it:");
+  head.push_back("trial j exports config j-1 (CONFIG for j = 1) into learn/export_j, puts its");
+  head.push_back("pdilc_ff.comp beside this folder, runs run.sh (one HAL trial, a fresh session),");
+  head.push_back("keeps its record as learn/trial_j.txt, and `pdilc learn` makes");
+  head.push_back("learn/config_j.toml from it; the learning log is learn/learning_log.csv.");
+  head.push_back(
+      "A refused update (exit status 5) stops the loop. Each trial is a new HAL session");
+  head.push_back("with the component compiled again: the tables are constant data of pdilc_ff.");
+  std::string body = kLearnBody;
+  body = replace_all(body, "@NAME@", name);
+  body = replace_all(body, "@UNITS@", c.position_unit());
+  return "#!/bin/sh\n" + comment_block(head, "# ") + body;
+}
+
 }  // namespace
 
 std::vector<ExportedFile> linuxcnc_sim_files(const ExportedController& c, const Stage& stage,
@@ -244,6 +292,9 @@ std::vector<ExportedFile> linuxcnc_sim_files(const ExportedController& c, const 
       {sim("record.sh"), "shell script: halsampler records the trial", record_sh(c, tr.size())});
   files.push_back({sim(kRunScript), "shell script: the closed-loop check in halrun",
                    run_sh(c, name, tr.size()), true});
+  files.push_back({sim("learn.sh"),
+                   "shell script: K learning trials in halrun, pdilc learn between",
+                   learn_sh(c, name), true});
   return files;
 }
 

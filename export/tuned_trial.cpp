@@ -45,6 +45,26 @@ void require_config_fits(const TunedConfig& c, const Trajectory& tr) {
           " samples: expected rest_after = ", after);
 }
 
+TunedConfig with_true_plants(const TunedConfig& c, const Stage& t) {
+  require(std::abs(t.ts_s - c.stage.ts_s) <= 1e-12 * c.stage.ts_s, "true stage ", t.name,
+          ": ts_s = ", t.ts_s, " s but the config's stage has ", c.stage.ts_s,
+          " s: expected the same sample time");
+  TunedConfig out = c;
+  out.stage.name = t.name;
+  out.stage.description = t.description + " (with the gains of the config's " + c.stage.name + ")";
+  for (int a = 0; a < 2; ++a) {
+    AxisModel& m = out.stage.axis(a);
+    const AxisModel& p = t.axis(a);
+    m.plant = p.plant;
+    m.delay_samples = p.delay_samples;
+    m.u_limit = p.u_limit;
+    m.friction = p.friction;
+    m.measurement = p.measurement;
+  }
+  out.stage.validate();
+  return out;
+}
+
 TrialTrace run_tuned_trial(const TunedConfig& c, const Trajectory& tr) {
   c.validate();
   Stage stage = c.stage;

@@ -20,6 +20,12 @@ Trajectory tuned_config_trajectory(const TunedConfig& c);
 // rests (feedforward.rest_before, rest_after) as resolve_learning finds them on it.
 void require_config_fits(const TunedConfig& c, const Trajectory& trajectory);
 
+// The config's controller (feedback and learning gains, learning settings, tables) on the plants
+// of `true_stage` (transfer functions, input delays, saturation, friction, sensor): the machine
+// when it is not the model the config was tuned on. Throws unless both have the same sample
+// time, naming both.
+TunedConfig with_true_plants(const TunedConfig& c, const Stage& true_stage);
+
 // Runs the trial on the exact (ZOH) path with an ideal sensor (the HAL plant has none), whatever
 // integrator or measurement model the config names; throws unless the stage is linear. The
 // trace holds every sample and the exact contour error.

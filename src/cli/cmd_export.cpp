@@ -9,6 +9,8 @@
 #include "commands.hpp"
 #include "pdilc/export/export_files.hpp"
 #include "pdilc/export/linuxcnc_check.hpp"
+#include "pdilc/export/tuned_trial.hpp"
+#include "pdilc/plants/stage_file.hpp"
 
 namespace pdilc::cli {
 namespace {
@@ -19,6 +21,7 @@ struct ExportArgs {
   std::string out;
   std::string machine_units = "mm";
   std::string name;
+  std::string true_stage;
   bool check_linuxcnc = false;
   bool reset_hal = false;
   bool json = false;
@@ -30,6 +33,7 @@ int run_export(const ExportArgs& a) {
   o.units = parse_machine_units(a.machine_units);
   o.out_dir = a.out;
   o.name = a.name;
+  if (!a.true_stage.empty()) o.true_stage = load_stage(a.true_stage);
   const bool linuxcnc =
       std::find(o.formats.begin(), o.formats.end(), ExportFormat::linuxcnc) != o.formats.end();
   require(!a.check_linuxcnc || linuxcnc, "--check-linuxcnc: expected --format linuxcnc or all ",
@@ -44,7 +48,11 @@ int run_export(const ExportArgs& a) {
   if (!a.json) std::cout << r.summary() << "\n";
   LinuxcncCheckOptions co;
   co.reset_hal = a.reset_hal;
-  const LinuxcncCheck chk = check_linuxcnc(load_tuned_config(a.config), a.out, o.units, co);
+  // With a true stage, the HAL trial runs on its plants, and so does pdilc's trial it is
+  // compared with.
+  TunedConfig config = load_tuned_config(a.config);
+  if (o.true_stage) config = with_true_plants(config, *o.true_stage);
+  const LinuxcncCheck chk = check_linuxcnc(config, a.out, o.units, co);
   if (a.json)
     std::cout << chk.to_json().dump(2) << "\n";
   else
@@ -80,6 +88,10 @@ void add_export_command(CLI::App& app) {
                 "with --check-linuxcnc: stop a HAL session a crashed run left behind (never on a "
                 "running machine)");
   sub->add_flag("--json", args->json, "with --check-linuxcnc: print the comparison as JSON");
+  sub->add_option("--true-stage", args->true_stage,
+                  "stage file (or 'paper') whose plants the closed-loop check's simulated stage "
+                  "(sim/pdilc_plant.comp) runs instead of the config's model; the controller "
+                  "stays the config's");
   on_run(sub, [args] { return run_export(*args); });
 }
 

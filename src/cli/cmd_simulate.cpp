@@ -9,6 +9,7 @@
 #include "pdilc/base/output_directory.hpp"
 #include "pdilc/base/text_format.hpp"
 #include "pdilc/base/utf8.hpp"
+#include "pdilc/export/tuned_trial.hpp"
 #include "pdilc/io/csv.hpp"
 #include "pdilc/io/json_util.hpp"
 #include "pdilc/learning/learning_run.hpp"
@@ -32,13 +33,14 @@ void add_simulate_command(CLI::App& app) {
   o->scenario.add_to(sub);
   o->learning.add_to(sub);
   sub->add_option("--config", o->config,
-                  "a tuned config (pdilc tune): its stage, trajectory and learning settings")
-      ->excludes("--stage");
+                  "a tuned config (pdilc tune): its stage, trajectory and learning settings; "
+                  "with --stage, its controller on that stage's plants (a true plant other than "
+                  "the model)");
   sub->add_option(
       "--out", o->out,
       "directory for CSV time series (first and last trial), history and learned tables");
   sub->add_flag("--json", o->json, "print a JSON document on stdout");
-  on_run(sub, [o]() {
+  on_run(sub, [o, sub]() {
     // The report directory's staging directory first: a bad --out fails before the run.
     std::optional<OutputDirectory> out;
     if (!o->out.empty()) out.emplace(o->out);
@@ -47,7 +49,10 @@ void add_simulate_command(CLI::App& app) {
     LearningSettings settings;
     if (!o->config.empty()) {
       // The tuned config fixes the stage, the scenario and the learning settings.
-      const TunedConfig c = load_tuned_config(o->config);
+      TunedConfig c = load_tuned_config(o->config);
+      // --stage (or an axis file) given: the config's gains and settings on those plants.
+      if (sub->count("--stage") + sub->count("--axis-x") + sub->count("--axis-y") > 0)
+        c = with_true_plants(c, o->scenario.load_stage());
       stage = c.stage;
       tr = make_trajectory(c.trajectory, stage.ts_s);
       settings = c.learning;

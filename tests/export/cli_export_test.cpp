@@ -36,6 +36,7 @@ TEST_CASE("pdilc export writes every format with units and sample time in each f
                                     "sim/trial.hal",
                                     "sim/record.sh",
                                     "sim/run.sh",
+                                    "sim/learn.sh",
                                     n + ".h",
                                     n + "_ff.csv",
                                     n + "_gains.csv"};

@@ -333,3 +333,21 @@ TEST_CASE("learn: a config whose tables do not fit, or without learning, is refu
   text.replace(at, 20, "controller = \"fb\"");
   CHECK(message_of([&] { parse_tuned_config(text, "fb.toml"); }).find("fb.toml") == 0);
 }
+
+TEST_CASE("a true stage lends its plants to the config's controller", "[learn]") {
+  const Fixture f;
+  Stage t = builtin_paper_stage();
+  t.x.plant.num[0] *= 1.15;
+  t.y.delay_samples = 2;
+  t.x.feedback = PidGains{9.0, 9.0, 9.0};  // the true stage's gains are not the controller's
+  const TunedConfig c = with_true_plants(f.c, t);
+  CHECK(c.stage.x.plant.num == t.x.plant.num);
+  CHECK(c.stage.y.delay_samples == 2);
+  CHECK(c.stage.x.feedback.kp == f.c.stage.x.feedback.kp);
+  CHECK(c.stage.y.learning.kp == f.c.stage.y.learning.kp);
+  CHECK(c.feedforward[0] == f.c.feedforward[0]);
+  t.ts_s = 2e-3;
+  CHECK(message_of([&] { with_true_plants(f.c, t); }) ==
+        "true stage paper: ts_s = 0.002 s but the config's stage has 0.001 s: expected the same "
+        "sample time");
+}

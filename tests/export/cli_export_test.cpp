@@ -77,7 +77,7 @@ TEST_CASE("pdilc export is deterministic: the same config gives the same bytes",
               .status == 0);
   const auto fa = files_in(dir + "/a");
   REQUIRE(fa == files_in(dir + "/b"));
-  REQUIRE(fa.size() == 13);  // 12 files and the folder sim/
+  REQUIRE(fa.size() == 14);  // 13 files and the folder sim/
 
   for (const auto& f : fa) {
     INFO(f);

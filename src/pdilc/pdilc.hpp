@@ -1,7 +1,7 @@
 #pragma once
 // pdilc's common path in one include (docs/architecture.md): a stage, a trajectory, learning
-// settings and runs, the convergence analysis, the learning limit, tuning and export. Each
-// header can also be included alone as <pdilc/LAYER/name.hpp>.
+// settings and runs, the convergence analysis, the learning limit, tuning, export and learning
+// on the machine. Each header can also be included alone as <pdilc/LAYER/name.hpp>.
 #include "pdilc/analysis/converged_prediction.hpp"
 #include "pdilc/analysis/convergence.hpp"
 #include "pdilc/analysis/coupled_convergence.hpp"
@@ -9,6 +9,7 @@
 #include "pdilc/base/version.hpp"
 #include "pdilc/compare/comparison.hpp"
 #include "pdilc/export/export_files.hpp"
+#include "pdilc/export/machine_learning.hpp"
 #include "pdilc/geometry/contour_error.hpp"
 #include "pdilc/geometry/trajectory.hpp"
 #include "pdilc/identification/identify.hpp"

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "pdilc/base/error.hpp"
 #include "pdilc/base/text_format.hpp"
 #include "pdilc/export/machine_learning.hpp"
 #include "pdilc/export/machine_units.hpp"
@@ -69,6 +70,12 @@ int run_learn(const LearnArgs& a) {
   }
   require(!a.trial.empty(), "learn: expected --trial RECORD (or --reset)");
   const Trajectory tr = tuned_config_trajectory(c);
+  // A config whose tables do not fit its own trajectory is the config's fault: name its file.
+  try {
+    require_config_fits(c, tr);
+  } catch (const Error& e) {
+    fail(a.config, ": ", e.what());
+  }
   const MeasuredTrial m =
       read_measured_trial(a.trial, tr, um_per_unit(parse_machine_units(a.machine_units)));
   const std::string log_path = learning_log_path(a.out);

@@ -120,6 +120,18 @@ TEST_CASE("pdilc learn: bad input is one line, exit 1, and nothing written", "[l
                                test::q(dir + "/next.toml"));
   CHECK(n.status == 1);
   CHECK(n.err == "pdilc: learn: expected --trial RECORD (or --reset)\n");
+  // A config whose tables do not fit its trajectory: the config's file is named.
+  TunedConfig shorter = c;
+  shorter.feedforward[0].pop_back();
+  shorter.feedforward[1].pop_back();
+  write_tuned_config(dir + "/shorter.toml", shorter);
+  const auto s =
+      test::run_cli("learn " + test::q(dir + "/shorter.toml") + " --trial " +
+                    test::q(dir + "/trial.csv") + " --out " + test::q(dir + "/next.toml"));
+  CHECK(s.status == 1);
+  CHECK(s.err.find("pdilc: " + dir + "/shorter.toml: tuned config: feedforward.samples = ") == 0);
+  CHECK(lines_of(s.err) == 1);
+  CHECK_FALSE(fs::exists(dir + "/next.toml"));
   const auto reset = test::run_cli("learn " + test::q(dir + "/tuned.toml") + " --reset --out " +
                                    test::q(dir + "/zero.toml"));
   REQUIRE(reset.status == 0);

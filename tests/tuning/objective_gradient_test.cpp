@@ -42,7 +42,10 @@ void check_unit_gradient(ControllerKind controller, double weight_axes) {
   double largest = 0.0;
   for (double d : g.gradient) largest = std::max(largest, std::abs(d));
   REQUIRE(largest > 0.0);
-  const double h = 1e-4;
+  // The unit cube's step: small enough for the widest default range (the learning gains span
+  // -s..s with s up to ~10 on this stage: 2.5e-5 of it is 5e-4 in kp), large enough that the
+  // solves' 1e-10 residual stays far below the difference.
+  const double h = 2.5e-5;
   for (std::size_t i = 0; i < names.size(); ++i) {
     std::vector<double> p = u, m = u;
     p[i] += h, m[i] -= h;

@@ -102,12 +102,15 @@ TEST_CASE("a box that limits the optimum is widened, and says so", "[tune][box]"
   req.settings.max_evals = 60;
   req.settings.max_time_s = 600;
   req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
-  // Feedback gains held at most at the paper's: a stiffer loop is better on this stage, so the
-  // optimum sits on these upper bounds with every constraint inactive.
-  for (const char* n : {"fb.x.kp", "fb.y.kp"}) req.space.set_free(n, 0.3, 3.0, Scale::log);
+  // Feedback gains held at a third of the paper's at most: a stiffer loop is better on this
+  // stage, so the optimum sits on these upper bounds with every constraint inactive.
+  for (const char* n : {"fb.x.kp", "fb.y.kp"}) req.space.set_free(n, 0.1, 1.0, Scale::log);
   req.settings.expand_box = false;
   const TuneOutcome off = run_tune(req);
   bool limited = false;
+  std::string contacts;
+  for (const auto& b : off.at_bounds) contacts += b.summary() + "; ";
+  INFO("on a bound: " << contacts << " best " << off.search.best.candidate.describe());
   for (const auto& b : off.at_bounds)
     if (b.name.rfind("fb.", 0) == 0 && b.upper)
       limited = limited || b.reason.find("the box limits it") != std::string::npos;
@@ -116,7 +119,7 @@ TEST_CASE("a box that limits the optimum is widened, and says so", "[tune][box]"
   req.settings.expand_box = true;
   const TuneOutcome on = run_tune(req);
   REQUIRE_FALSE(on.widened.empty());
-  CHECK_THAT(on.widened.front(), Catch::Contains("upper bound 3 -> 30"));
+  CHECK_THAT(on.widened.front(), Catch::Contains("upper bound 1 -> 10"));
   CHECK(on.search.best.objective < off.search.best.objective);
   for (const auto& b : on.at_bounds) CHECK(b.reason.find("the box limits it") == std::string::npos);
 }

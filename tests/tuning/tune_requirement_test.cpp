@@ -32,7 +32,8 @@ TuneCandidate convergent_not_monotonic(const Stage& st) {
 
 }  // namespace
 
-TEST_CASE("--require rho drops the monotonic constraint and keeps eq. (23)", "[tune][require]") {
+TEST_CASE("the rho requirement drops the monotonic constraint and keeps eq. (23)",
+          "[tune][require]") {
   const Stage& st = builtin_paper_stage();
   const Trajectory tr = test::short_triangle(st);
   const TuneCandidate c = convergent_not_monotonic(st);
@@ -53,7 +54,7 @@ TEST_CASE("--require rho drops the monotonic constraint and keeps eq. (23)", "[t
   CHECK(rho.constraints.monotonic[0] == Approx(mono.constraints.monotonic[0]));
 }
 
-TEST_CASE("--max-transient is the worst trial over the first, from a learning run",
+TEST_CASE("the transient constraint is the worst trial over the first, from a learning run",
           "[tune][require]") {
   const Stage& st = builtin_paper_stage();
   const Trajectory tr = test::short_triangle(st);
@@ -93,7 +94,8 @@ TEST_CASE("measurement noise in the stage is in the converged objective", "[tune
   CHECK(noisy.expected_contour > noisy.noise_contour);
 }
 
-TEST_CASE("--require and --max-transient bad values are one line", "[tune][require][bad-input]") {
+TEST_CASE("tune's --require and --max-transient bad values are one line",
+          "[tune][require][bad-input]") {
   CHECK_THROWS_WITH(parse_requirement("sigma"), Catch::Contains("--require") &&
                                                     Catch::Contains("sigma") &&
                                                     Catch::Contains("monotonic"));

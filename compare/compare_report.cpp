@@ -32,6 +32,18 @@ nlohmann::json gains_json(const TuneCandidate& c) {
   return j;
 }
 
+// A learner is certified only where it does not diverge: the certificate is of the nominal
+// plant, and a condition under which it diverges is named as not certified.
+std::string certification_text(const LearnerResult& l) {
+  if (!l.certified_monotonic) return "monotonic convergence NOT certified";
+  std::string diverged;
+  for (const auto& c : l.conditions)
+    if (c.diverged_at > 0) diverged += (diverged.empty() ? "" : ", ") + c.condition;
+  if (diverged.empty()) return "monotonic convergence certified";
+  return "monotonic convergence certified on the nominal plant; NOT certified under " + diverged +
+         ", where it diverges";
+}
+
 }  // namespace
 
 std::string format_compare_table(const CompareOutcome& o) {
@@ -53,6 +65,8 @@ std::string format_compare_table(const CompareOutcome& o) {
     for (const auto& c : l.conditions) {
       if (c.evaluated)
         md << " " << v4(c.frozen.rms_contour) << " / " << v4(c.relearned.rms_contour) << " |";
+      else if (c.diverged_at > 0)
+        md << " diverged at trial " << c.diverged_at << " |";
       else
         md << " failed |";
     }
@@ -77,13 +91,13 @@ std::string format_compare_table(const CompareOutcome& o) {
          << "; its own limit, not searched\n";
     else if (l.tuned)
       md << l.gains.describe() << " (tuned in " << format_number("%.1f", l.tune_seconds) << " s; "
-         << (l.certified_monotonic ? "monotonic convergence certified"
-                                   : "monotonic convergence NOT certified")
-         << ")\n";
+         << certification_text(l) << ")\n";
     else
       md << "excluded: " << l.reason << "\n";
     for (const auto& c : l.conditions)
-      if (!c.evaluated) md << "  - " << c.condition << " failed: " << c.message << "\n";
+      if (!c.evaluated)
+        md << "  - " << c.condition << (c.diverged_at > 0 ? ": " : " failed: ") << c.message
+           << "\n";
   }
   return md.str();
 }
@@ -126,8 +140,10 @@ nlohmann::json compare_to_json(const CompareOutcome& o) {
                               {"rest_share", c.rest_share}};
         if (c.overridden && time_indexed(l.learner))
           conds[c.condition]["table"] = to_string(c.play);
-      } else
+      } else {
         conds[c.condition] = {{"error", c.message}};
+        if (c.diverged_at > 0) conds[c.condition]["diverged_at_trial"] = c.diverged_at;
+      }
     }
     e["conditions"] = conds;
     learners[l.name()] = e;

@@ -1,5 +1,7 @@
 #include "pdilc/compare/condition_evaluation.hpp"
 
+#include <cmath>
+
 #include "pdilc/base/error.hpp"
 #include "pdilc/compare/time_scaling.hpp"
 
@@ -20,6 +22,14 @@ double rest_share(const std::vector<double>& contour, const std::vector<double>&
 namespace {
 
 RmsValues values_of(const TrialTrace& t) { return {t.rms_x, t.rms_y, t.rms_contour}; }
+
+// A trial whose errors are non-finite, or beyond `factor` times the frozen trial's contour
+// RMS [µm] (relearned trials only), diverged.
+bool diverged(const TrialTrace& t, const RmsValues* frozen, double factor) {
+  if (!std::isfinite(t.rms_x) || !std::isfinite(t.rms_y) || !std::isfinite(t.rms_contour))
+    return true;
+  return frozen && frozen->rms_contour > 0.0 && t.rms_contour > factor * frozen->rms_contour;
+}
 
 }  // namespace
 
@@ -69,24 +79,45 @@ ConditionResult evaluate_condition(const FrozenController& c, const Trajectory& 
   setup.iterations = relearn;
   if (time_indexed(ls.controller)) r.play = play;
   Tables tables = transfer_tables(c.setup, setup, c.limit, warp, r.play);
+  int trial = 0;  // the trial being run, from 1 (the frozen trial)
+  const auto diverge = [&](const std::string& what) {
+    r.evaluated = false;
+    r.diverged_at = trial;
+    r.message = "diverged at trial " + std::to_string(trial) + what;
+  };
   try {
     LearningStep step(TrialRunner(stage, trajectory, integrator), setup);
     TrialTrace trace;
     Tables next;
     // The first relearning trial applies the frozen tables: it is the frozen trial.
     for (int j = 0; j < relearn; ++j) {
+      trial = j + 1;
       step.apply(tables, next, trace, j == 0 ? ContourMode::per_sample : ContourMode::none, j);
+      if (diverged(trace, j == 0 ? nullptr : &r.frozen, setup.divergence_factor)) {
+        diverge(": non-finite or exploding errors");
+        return r;
+      }
       if (j == 0) {
         r.frozen = values_of(trace);
         r.rest_share = rest_share(trace.contour, master == 0 ? trajectory.x : trajectory.y);
       }
       tables.swap(next);
     }
+    trial = relearn + 1;
     step.run_trial(&tables, trace, ContourMode::rms, relearn);
+    if (diverged(trace, &r.frozen, setup.divergence_factor)) {
+      diverge(": non-finite or exploding errors");
+      return r;
+    }
     r.relearned = values_of(trace);
     r.evaluated = true;
   } catch (const Error& e) {
-    r.message = e.what();
+    // A simulation that cannot go on after learning trials (CVODE failing on an exploding
+    // input, say) is the learning diverging; in the frozen trial it is the condition itself.
+    if (trial > 1)
+      diverge(std::string(" (") + e.what() + ")");
+    else
+      r.message = e.what();
   }
   return r;
 }

@@ -29,7 +29,11 @@ struct ConditionResult {
   // time-indexed table was played or resampled (`play`).
   bool overridden = false;
   TimeTablePlay play = TimeTablePlay::resampled;
-  std::string message;  // why not evaluated (a simulation failed)
+  std::string message;  // why not evaluated (a simulation failed, or the learning diverged)
+  // The trial at which it diverged (1: the frozen trial, 1 + j: the j-th relearned one): a
+  // non-finite or exploding error (over the setup's divergence factor times the frozen
+  // trial's), or a simulation that could not go on; 0: it did not diverge.
+  int diverged_at = 0;
   RmsValues frozen;     // the trial applying the limit's tables (adapted to the condition)
   RmsValues relearned;  // the trial after `relearn` learning iterations from them
   // Fraction of the frozen trial's squared contour error that lies in the rests, while the

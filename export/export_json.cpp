@@ -125,6 +125,15 @@ Json export_json(const ExportedController& c) {
     l_axes[a.name] = ja;
   }
   l["axes"] = l_axes;
+  if (c.contour_learning) {
+    // CCILC: the contour term of eq. (C3), in the axes' gain units (the table was learned with
+    // it; the controller plays the table).
+    Json jc = gains(*c.contour_learning);
+    jc["a"] = c.contour_coeffs.a;
+    jc["b"] = c.contour_coeffs.b;
+    jc["coupling"] = c.coupling;
+    l["contour"] = jc;
+  }
   j["learning"] = l;
 
   Json ff;
@@ -196,6 +205,11 @@ Json export_json(const ExportedController& c) {
     cert[a.name] = {{"spectral_radius", a.certificate.spectral_radius},
                     {"norm2", a.certificate.norm2},
                     {"freq_sup", a.certificate.freq_sup}};
+  // CCILC: the joint iteration of both axes and the coupling, the one that certifies it.
+  if (c.coupled_certificate)
+    cert["coupled"] = {{"spectral_radius", c.coupled_certificate->spectral_radius},
+                       {"norm2", c.coupled_certificate->norm2},
+                       {"freq_sup", c.coupled_certificate->freq_sup}};
   j["certificate"] = cert;
   j["result"] = {{"unit", unit},
                  {"rms_x", c.axis[0].rms_error},

@@ -142,6 +142,15 @@ ExportedController make_exported_controller(const TunedConfig& c, MachineUnits u
     e.certificate = c.certificate[a];
     e.rms_error = scaled(rms[a], f, -1);
   }
+  if (c.learning.controller == ControllerKind::ccilc) {
+    const PidGains& g = *c.learning.gains_contour;  // validate(): a ccilc config has them
+    const LearningCoefficients k = LearningCoefficients::from(g, c.stage.ts_s);
+    x.contour_learning =
+        PidGains{scaled(g.kp, f, 1 + s), scaled(g.ki, f, 1 + s), scaled(g.kd, f, 1 + s)};
+    x.contour_coeffs = {scaled(k.a, f, 1 + s), scaled(k.b, f, 1 + s)};
+    x.coupling = to_string(c.learning.coupling);
+    x.coupled_certificate = c.coupled_certificate;
+  }
   x.rms_contour = scaled(c.rms_contour, f, -1);
   x.baseline_rms_contour = scaled(c.baseline_rms_contour, f, -1);
   return x;

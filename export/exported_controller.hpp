@@ -83,6 +83,13 @@ struct ExportedController {
   double master_start = 0.0, master_end = 0.0, rest_tol = 0.0;
 
   ExportedAxis axis[2];
+  // CCILC: the contour learning gains and a_c, b_c of eq. (C3) (export units, scaled as the
+  // axes' time-indexed gains), the estimator of the coupling gains, and the certificate of the
+  // joint iteration. They document how the table was learned: the controller plays it.
+  std::optional<PidGains> contour_learning;
+  LearningCoefficients contour_coeffs;
+  std::string coupling;
+  std::optional<AxisCertificate> coupled_certificate;
   double rms_contour = 0.0, baseline_rms_contour = 0.0;  // [unit]
 
   bool position_indexed() const { return controller == ControllerKind::pdilc; }

@@ -14,7 +14,7 @@ Trajectory tuned_config_trajectory(const TunedConfig& c) {
 
 void require_config_fits(const TunedConfig& c, const Trajectory& tr) {
   const std::size_t n = tr.size();
-  if (c.learning.controller == ControllerKind::tdilc) {
+  if (time_indexed(c.learning.controller)) {
     require(c.feedforward[0].size() == n,
             "tuned config: feedforward.samples = ", c.feedforward[0].size(), " but the trajectory ",
             tr.name, " has ", n, " samples: expected the same");
@@ -73,7 +73,8 @@ TrialTrace run_tuned_trial(const TunedConfig& c, const Trajectory& tr) {
   const std::size_t n = tr.size();
   TrialTrace trace;
   const Architecture arch = c.learning.architecture;
-  if (c.learning.controller == ControllerKind::tdilc) {
+  // CCILC plays its learned tables as TDILC does: the coupling acts in learning, not in a trial.
+  if (time_indexed(c.learning.controller)) {
     require(c.feedforward[0].size() == n, "tuned config: the time-indexed tables have ",
             c.feedforward[0].size(), " samples, the trajectory ", tr.name, " has ", n);
     runner.run(c.feedforward[0].data(), c.feedforward[1].data(), arch, trace);

@@ -15,6 +15,7 @@
 #include "pdilc/base/text_format.hpp"
 #include "pdilc/io/gnuplot.hpp"
 #include "pdilc/io/json_util.hpp"
+#include "pdilc/learning/trial.hpp"
 #include "pdilc/tuning/reference_laws.hpp"
 
 namespace pdilc {
@@ -41,6 +42,12 @@ TuneCandidate literal_candidate(const Stage& stage) {
 }
 
 namespace {
+
+// reachability_rho for CCILC's joint iteration: rho where it is reliable, else its bound sigma.
+double coupled_reachability_rho(const CoupledConvergence& c) {
+  if (!c.feedback_stable) return INFINITY;
+  return c.rho_reliable ? c.spectral_radius : c.norm2 * (1.0 + c.norm2_rel_accuracy);
+}
 
 // Runs `c` until its contour RMS has settled (a relative change below 1e-7 for 20 trials in a
 // row) or kVerificationIterations trials: the brute-force check of the learning limit.
@@ -136,6 +143,22 @@ std::vector<Stage> perturbed_stages(const Stage& stage, const std::vector<double
     out.push_back(s);
   }
   return out;
+}
+
+int TuneOutcome::diverged_at_trial() const {
+  if (!verification_diverged()) return 0;
+  // The history holds the trials that completed; the next one diverged.
+  return tuned_verification.history.empty() ? 1 : tuned_verification.history.back().iteration + 1;
+}
+
+std::string TuneOutcome::certification_text() const {
+  if (verification_diverged())
+    return "NOT certified: the verification run diverged at trial " +
+           std::to_string(diverged_at_trial());
+  const char* what = coupled ? " (the joint iteration of both axes and the coupling)" : "";
+  return std::string(certified_monotonic ? "monotonic convergence certified"
+                                         : "monotonic convergence NOT certified") +
+         what;
 }
 
 TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
@@ -247,6 +270,14 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   o.certificate = analyze_convergence(loops[0], loops[1], o.tuned_setup, req.trajectory.size());
   o.certified_monotonic = o.certificate.monotonic();
   o.tuned_limit.rho = reachability_rho(o.certificate);
+  if (o.tuned_setup.controller == ControllerKind::ccilc) {
+    // CCILC couples the axes: only the joint iteration certifies what runs.
+    o.coupled =
+        analyze_coupled(loops[0], loops[1], o.tuned_setup, make_contour_reference(req.trajectory));
+    o.certified_monotonic = o.coupled->monotonic;
+    o.tuned_limit.rho = coupled_reachability_rho(*o.coupled);
+  }
+  if (o.verification_diverged()) o.certified_monotonic = false;
   o.config = make_tuned_config(tuned_stage, req.trajectory, ev.learning_settings(best),
                                o.tuned_setup, o.tuned_run);
   o.config.baseline_rms_contour = o.baseline_run.final_record().rms_contour;
@@ -261,10 +292,13 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
     const auto& c = o.certificate.axes[a];
     o.config.certificate[a] = {c.spectral_radius, c.norm2, c.freq_valid ? c.freq_sup : 0.0};
   }
+  if (o.coupled)
+    o.config.coupled_certificate =
+        AxisCertificate{o.coupled->spectral_radius, o.coupled->norm2,
+                        o.coupled->freq_valid ? o.coupled->freq_sup : 0.0};
   std::ostringstream notes;
   notes << "pdilc tune, seed " << req.settings.seed << ", " << o.search.evaluations
-        << " evaluations, " << to_string(o.search.termination) << "; "
-        << (o.certified_monotonic ? "monotonic convergence certified" : "NOT certified monotonic");
+        << " evaluations, " << to_string(o.search.termination) << "; " << o.certification_text();
   o.config.notes = notes.str();
   try {
     o.references = tune_reference_rows(req, o);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pdilc/analysis/convergence.hpp"
+#include "pdilc/analysis/coupled_convergence.hpp"
 #include "pdilc/learning/learning_limit.hpp"
 #include "pdilc/tuning/reference_row.hpp"
 #include "pdilc/tuning/search.hpp"
@@ -59,8 +60,18 @@ struct TuneOutcome {
   double worst_trial_rms = 0.0;
   int worst_trial = 0;
   double feedback_only_rms = 0.0;
-  ConvergenceReport certificate;  // full analysis of the tuned point
+  // Full analysis of the tuned point. Per axis: each axis' own learning; for CCILC that is the
+  // iteration with the coupling removed (context only), and `coupled` is the joint iteration of
+  // both axes and the coupling, the one that certifies what runs.
+  ConvergenceReport certificate;
+  std::optional<CoupledConvergence> coupled;
+  // sigma < 1 of the iteration that runs (per axis, or CCILC's joint one) and a verification
+  // run that did not diverge: never certified for a point that diverges.
   bool certified_monotonic = false;
+  bool verification_diverged() const { return tuned_verification.status == RunStatus::diverged; }
+  // The trial at which the verification run diverged (0: it did not), and one line naming it.
+  int diverged_at_trial() const;
+  std::string certification_text() const;
   TunedConfig config;
   double seconds = 0.0;
   std::string summary() const;

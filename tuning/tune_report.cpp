@@ -60,10 +60,7 @@ std::string TuneOutcome::summary() const {
   os << "tuned contour RMS " << t << " µm" << (noisy ? " (expected, with noise)" : "")
      << " against " << b << " µm with the paper's gains (objective "
      << settings.objective.to_string() << ", " << format_number("%.3f", b > 0.0 ? t / b : 0.0)
-     << "x); "
-     << (certified_monotonic ? "monotonic convergence certified"
-                             : "monotonic convergence NOT certified")
-     << "; " << search.summary();
+     << "x); " << certification_text() << "; " << search.summary();
   return os.str();
 }
 
@@ -235,6 +232,12 @@ nlohmann::json tune_to_json(const TuneOutcome& o) {
     j["baseline"]["u_peak"][ax] = o.baseline.constraints.u_peak[a];
   }
   tuned["monotonic_certified"] = o.certified_monotonic;
+  tuned["verification_diverged_at_trial"] = o.diverged_at_trial();
+  if (o.coupled)
+    tuned["coupled"] = {{"spectral_radius", o.coupled->spectral_radius},
+                        {"norm2", o.coupled->norm2},
+                        {"freq_sup", o.coupled->freq_valid ? o.coupled->freq_sup : 0.0},
+                        {"monotonic", o.coupled->monotonic}};
   tuned["require"] = to_string(o.settings.requirement);
   tuned["at_bounds"] = nlohmann::json::array();
   for (const BoundContact& b : o.at_bounds)
@@ -321,11 +324,21 @@ std::string write_tune_report(const TuneRequest& req, const TuneOutcome& o,
        << " |\n";
   }
   md << "\n"
-     << (o.certified_monotonic
-             ? "Monotonic convergence is certified by the analysis (sigma < 1 on both axes)."
+     << (o.verification_diverged()
+             ? "Monotonic convergence is NOT certified: the verification run diverged at trial " +
+                   std::to_string(o.diverged_at_trial()) + "."
+         : o.certified_monotonic
+             ? (o.coupled ? "Monotonic convergence is certified by the analysis of the joint "
+                            "iteration of both axes and the coupling (sigma < 1)."
+                          : "Monotonic convergence is certified by the analysis (sigma < 1 on "
+                            "both axes).")
              : "Monotonic convergence is NOT certified by the full analysis.")
-     << "\n\n"
-     << o.certificate.summary() << "\n\nSearch: " << o.search.summary() << "\n\n";
+     << "\n\n";
+  if (o.coupled)
+    md << "CCILC couples the axes: the per-axis rows below analyse each axis' learning with the "
+          "coupling removed (context, not a certificate). The joint iteration: "
+       << o.coupled->summary() << "\n\n";
+  md << o.certificate.summary() << "\n\nSearch: " << o.search.summary() << "\n\n";
   // Figures: contour RMS per iteration, XY path.
   PlotSpec conv;
   conv.title = "RMS contour error per iteration";

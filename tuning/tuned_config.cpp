@@ -30,10 +30,21 @@ std::string now_utc() {
 void TunedConfig::validate() const {
   stage.validate();
   learning.validate();
-  require(
-      learning.controller == ControllerKind::tdilc || learning.controller == ControllerKind::pdilc,
-      "tuned config: learning.controller = ", to_string(learning.controller),
-      ": expected tdilc or pdilc");
+  require(learning.controller != ControllerKind::fb,
+          "tuned config: learning.controller = ", to_string(learning.controller),
+          ": expected tdilc, pdilc or ccilc");
+  const bool cc = learning.controller == ControllerKind::ccilc;
+  require(!cc || learning.gains_contour,
+          "tuned config: learning.contour: missing: a ccilc config holds its contour gains");
+  if (learning.gains_contour) learning.gains_contour->validate("tuned config: learning.contour");
+  require(cc == coupled_certificate.has_value(), "tuned config: result.certificate.coupled: ",
+          cc ? "missing: a ccilc config is certified by its joint iteration"
+             : "present: only a ccilc config has a joint iteration");
+  if (coupled_certificate)
+    require(std::isfinite(coupled_certificate->spectral_radius) &&
+                std::isfinite(coupled_certificate->norm2) &&
+                std::isfinite(coupled_certificate->freq_sup),
+            "tuned config: certificate.coupled: not finite");
   require(!learning.law.model_based(), "tuned config: learning law ", learning.law.to_string(),
           ": a tuned config holds a PD-type law (eq. (20))");
   for (int a = 0; a < 2; ++a) {
@@ -110,6 +121,13 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
   if (L.controller == ControllerKind::pdilc)
     w.text("ends", to_string(L.ends)).text("index", to_string(L.index));
   if (L.dx_um) w.number("dx_um", *L.dx_um);
+  if (L.controller == ControllerKind::ccilc) {
+    w.text("coupling", to_string(L.coupling));
+    w.table("learning.contour")
+        .number("kp", L.gains_contour->kp)
+        .number("ki", L.gains_contour->ki)
+        .number("kd", L.gains_contour->kd);
+  }
   w.table("result")
       .number("rms_x", c.rms_x)
       .number("rms_y", c.rms_y)
@@ -120,6 +138,11 @@ std::string tuned_config_to_toml(const TunedConfig& c) {
         .number("spectral_radius", c.certificate[a].spectral_radius)
         .number("norm2", c.certificate[a].norm2)
         .number("freq_sup", c.certificate[a].freq_sup);
+  if (c.coupled_certificate)
+    w.table("result.certificate.coupled")
+        .number("spectral_radius", c.coupled_certificate->spectral_radius)
+        .number("norm2", c.coupled_certificate->norm2)
+        .number("freq_sup", c.coupled_certificate->freq_sup);
   write_stage(w, c.stage, "stage");
   w.table("feedforward").text("source", c.feedforward_source);
   if (L.controller == ControllerKind::pdilc) {
@@ -168,7 +191,7 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   c.integrator = sc.string_or("integrator", "exact");
   const TomlTable l = root.table("learning");
   l.allow_only({"controller", "architecture", "q", "lead", "iterations", "master", "ends", "index",
-                "dx_um"});
+                "dx_um", "coupling", "contour"});
   try {
     c.learning.controller = parse_controller(l.string_or("controller", ""));
     c.learning.architecture = parse_architecture(l.string_or("architecture", "parallel"));
@@ -191,6 +214,22 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
     l.fail_at("index", "expected \"commanded\" or \"measured\"");
   c.learning.index = parse_pdilc_index(index_text);
   c.learning.dx_um = l.optional_number("dx_um");
+  const bool cc = c.learning.controller == ControllerKind::ccilc;
+  if (cc != l.has("coupling"))
+    l.fail_at("coupling", cc ? "missing: expected the estimator of a ccilc config's coupling gains"
+                             : "only a ccilc config has coupling gains");
+  if (cc) {
+    try {
+      c.learning.coupling = parse_contour_estimator(l.string_or("coupling", ""), "coupling");
+    } catch (const Error& e) {
+      l.fail_at("coupling", e.what());
+    }
+    const TomlTable g = l.table("contour");
+    g.allow_only({"kp", "ki", "kd"});
+    c.learning.gains_contour = PidGains{g.number("kp"), g.number("ki"), g.number("kd")};
+  } else if (l.has("contour")) {
+    l.fail_at("contour", "only a ccilc config has contour learning gains");
+  }
   const TomlTable r = root.table("result");
   r.allow_only({"rms_x", "rms_y", "rms_contour", "baseline_rms_contour", "certificate"});
   c.rms_x = r.number("rms_x");
@@ -198,11 +237,21 @@ TunedConfig parse_tuned_config(const std::string& text, const std::string& name)
   c.rms_contour = r.number("rms_contour");
   c.baseline_rms_contour = r.number("baseline_rms_contour");
   const TomlTable cert = r.table("certificate");
-  cert.allow_only({"x", "y"});
+  cert.allow_only({"x", "y", "coupled"});
   for (int a = 0; a < 2; ++a) {
     const TomlTable t = cert.table(Stage::axis_name(a));
     t.allow_only({"spectral_radius", "norm2", "freq_sup"});
     c.certificate[a] = {t.number("spectral_radius"), t.number("norm2"), t.number("freq_sup")};
+  }
+  if (cc != cert.has("coupled"))
+    cert.fail_at("coupled", cc ? "missing: a ccilc config is certified by the joint iteration of "
+                                 "both axes and the coupling"
+                               : "only a ccilc config has a joint certificate");
+  if (cc) {
+    const TomlTable t = cert.table("coupled");
+    t.allow_only({"spectral_radius", "norm2", "freq_sup"});
+    c.coupled_certificate =
+        AxisCertificate{t.number("spectral_radius"), t.number("norm2"), t.number("freq_sup")};
   }
   c.stage = stage_from_table(root.table("stage"));
   const TomlTable ff = root.table("feedforward");
@@ -321,6 +370,13 @@ TunedConfig make_tuned_config(const Stage& stage, const Trajectory& tr,
   c.learning = settings;
   c.learning.gains_x.reset();
   c.learning.gains_y.reset();
+  // CCILC: the contour gains as resolved (the default is the mean of the axes'), so that the
+  // config holds every number its learning ran with.
+  if (setup.controller == ControllerKind::ccilc) {
+    c.learning.gains_contour = setup.contour_gains;
+    c.learning.coupling = setup.coupling;
+    c.coupled_certificate = AxisCertificate{};  // filled by whoever certifies the run
+  }
   if (setup.controller == ControllerKind::pdilc) {
     // A uniform grid records its step; the sample grid is its nodes (feedforward.nodes_um).
     if (!setup.grid.sample_grid()) c.learning.dx_um = setup.grid.dx;

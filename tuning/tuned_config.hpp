@@ -3,6 +3,7 @@
 // TOML file: the stage with its tuned feedback and learning gains, the learning settings, the
 // scenario it was tuned on, the learned feedforward tables (the learning limit's where learning
 // reaches one, else the tuned run's last iteration), and the numbers that certify it.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,8 +28,10 @@ struct TunedConfig {
   std::string trajectory = "triangle";  // built-in name or CSV path the config was tuned on
   std::string trajectory_description;
   std::string integrator = "exact";
-  Stage stage;                // tuned [x|y.feedback] and [x|y.learning]
-  LearningSettings learning;  // controller, architecture, Q, lead, Δx, master, iterations
+  Stage stage;  // tuned [x|y.feedback] and [x|y.learning]
+  // controller, architecture, Q, lead, Δx, master, iterations; CCILC: gains_contour (always
+  // set in a config) and coupling
+  LearningSettings learning;
   // Learned feedforward applied in the tuned run's last iteration [input units, or µm of
   // reference offset for the serial architecture]: TDILC time-indexed from t = 0 at stage.ts_s;
   // PDILC indexed by the nodes of `grid`, zero-order hold per cell.
@@ -55,7 +58,11 @@ struct TunedConfig {
   // Outcomes of the tuned run on the scenario [µm].
   double rms_x = 0.0, rms_y = 0.0, rms_contour = 0.0;
   double baseline_rms_contour = 0.0;  // the paper's gains on the same scenario and budget
+  // Per axis: each axis' own learning (for CCILC with the coupling removed: context only).
   AxisCertificate certificate[2];
+  // CCILC: the joint lifted iteration of both axes and the coupling (coupled_convergence.hpp),
+  // the one that certifies what runs. Absent for the other controllers.
+  std::optional<AxisCertificate> coupled_certificate;
   std::string notes;
 
   // Throws pdilc::Error naming the field on any inconsistency (sizes, non-finite values, ...).

@@ -158,10 +158,18 @@ void add_tune_command(CLI::App& app) {
       std::cout << "\n"
                 << format_tune_table(out) << "\n"
                 << out.search.best.candidate.describe() << "\n"
-                << out.certificate.summary() << "\n"
-                << out.summary() << "\n";
+                << out.certificate.summary() << "\n";
+      // CCILC: the rows above have the coupling removed; the joint iteration certifies it.
+      if (out.coupled)
+        std::cout << "the per-axis rows have the coupling removed (context only); "
+                  << out.coupled->summary() << "\n";
+      std::cout << out.summary() << "\n";
       if (!o->no_report) std::cout << "report and tuned config: " << sc.out << "/\n";
     }
+    // The report is kept (it says why), but a point that diverges is not a result to deploy.
+    if (out.verification_diverged())
+      fail("tune: the tuned point's verification run diverged at trial ", out.diverged_at_trial(),
+           ": not certified; see the report's verification line");
     return 0;
   });
 }

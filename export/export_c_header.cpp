@@ -309,6 +309,27 @@ std::string c_header(const ExportedController& c, const std::string& name) {
        << "#define " << A << "_NORM2 " << lit(a.certificate.norm2, k + " norm2") << "\n"
        << "#define " << A << "_FREQ_SUP " << lit(a.certificate.freq_sup, k + " freq_sup") << "\n";
   }
+  if (c.contour_learning) {
+    // CCILC: how the table was learned (the controller plays it) and what certifies it.
+    const std::string C = N + "_CONTOUR";
+    const PidGains& g = *c.contour_learning;
+    os << "\n/* CCILC contour learning term of eq. (C3), coupling gains \"" << c.coupling
+       << "\": KP, KI, KD, A, B in the axes' learning units. The joint iteration of both axes "
+          "and the coupling certifies it (spectral radius, induced 2-norm, frozen-direction "
+          "bound); the per-axis certificates above have the coupling removed. */\n"
+       << "#define " << C << "_LEARN_KP " << lit(g.kp, "contour learning kp") << "\n"
+       << "#define " << C << "_LEARN_KI " << lit(g.ki, "contour learning ki") << "\n"
+       << "#define " << C << "_LEARN_KD " << lit(g.kd, "contour learning kd") << "\n"
+       << "#define " << C << "_LEARN_A " << lit(c.contour_coeffs.a, "contour a") << "\n"
+       << "#define " << C << "_LEARN_B " << lit(c.contour_coeffs.b, "contour b") << "\n";
+    if (c.coupled_certificate)
+      os << "#define " << N << "_COUPLED_SPECTRAL_RADIUS "
+         << lit(c.coupled_certificate->spectral_radius, "coupled spectral_radius") << "\n"
+         << "#define " << N << "_COUPLED_NORM2 "
+         << lit(c.coupled_certificate->norm2, "coupled norm2") << "\n"
+         << "#define " << N << "_COUPLED_FREQ_SUP "
+         << lit(c.coupled_certificate->freq_sup, "coupled freq_sup") << "\n";
+  }
   os << "\n" << c_feedforward_block(c, name);
   os << "\n#endif /* " << guard << " */\n";
   return os.str();

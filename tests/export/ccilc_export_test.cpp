@@ -54,7 +54,9 @@ TEST_CASE("a CCILC config is simulated, exported in every format and read back",
   CHECK(j["learning"]["contour"]["kp"].get<double>() == Approx(1000.0 * g.kp).epsilon(1e-15));
   CHECK(j["learning"]["contour"]["coupling"] == to_string(c.learning.coupling));
   CHECK(j["certificate"]["coupled"]["norm2"].get<double>() == 0.95);
-  CHECK_THAT(read_file(out + "/short.h"), Contains("\"ccilc\""));
+  const std::string h = read_file(out + "/short.h");
+  CHECK_THAT(h, Contains("\"ccilc\""));
+  CHECK_THAT(h, Contains("_CONTOUR_LEARN_A ") && Contains("_COUPLED_NORM2 0.95"));
   CHECK_THAT(read_file(out + "/short_ff.csv"), Contains("ccilc"));
 }
 

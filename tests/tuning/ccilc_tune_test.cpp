@@ -172,3 +172,17 @@ TEST_CASE("ccilc config bad input: the joint certificate and the contour gains a
   CHECK_THROWS_WITH(parse_tuned_config(bad, "t.toml"),
                     Contains("t.toml:") && Contains("learning.coupling"));
 }
+
+TEST_CASE("a point whose verification run diverges is never called certified", "[tune][ccilc]") {
+  // The tuned outcome with its verification run replaced by one that diverged after trial 3
+  // (the history holds the trials that completed).
+  TuneOutcome o = tuned_ccilc();
+  REQUIRE(o.diverged_at_trial() == 0);
+  o.tuned_verification.status = RunStatus::diverged;
+  o.tuned_verification.history.resize(4);
+  for (int j = 0; j < 4; ++j) o.tuned_verification.history[j].iteration = j;
+  CHECK(o.diverged_at_trial() == 4);
+  CHECK(o.certification_text() == "NOT certified: the verification run diverged at trial 4");
+  CHECK(o.summary().find("monotonic convergence certified") == std::string::npos);
+  CHECK_THAT(o.summary(), Contains("diverged at trial 4"));
+}

@@ -36,8 +36,23 @@ bool objective_gradient_applies(const TuneSettings& s, const ParameterSpace& spa
   return true;
 }
 
+std::vector<double> unit_gradient(const ParameterSpace& space, const TuneCandidate& c,
+                                  const LimitPartials& physical) {
+  std::vector<double> out;
+  for (const auto& p : space.parameters()) {
+    if (!p.free) continue;
+    const double d = partial(physical, p.name);
+    if (p.scale == Scale::log)
+      out.push_back(d * candidate_value(c, p.name) * std::log(p.upper / p.lower));
+    else
+      out.push_back(d * (p.upper - p.lower));
+  }
+  return out;
+}
+
 ObjectiveGradient objective_gradient(const Evaluator& ev, const ParameterSpace& space,
-                                     const std::vector<double>& unit, const TuneCandidate& base) {
+                                     const std::vector<double>& unit, const TuneCandidate& base,
+                                     bool u_peak) {
   std::string why;
   require(objective_gradient_applies(ev.settings(), space, &why), "objective gradient: ", why);
   const TuneCandidate c = space.decode(unit, base);
@@ -47,17 +62,14 @@ ObjectiveGradient objective_gradient(const Evaluator& ev, const ParameterSpace& 
                     resolve_learning(quiet, ev.trajectory(), ev.learning_settings(c)));
   LimitGradientOptions o;
   o.weight_axes = ev.settings().weight_axes;
+  o.u_peak = u_peak;
   ObjectiveGradient out;
   out.limit = limit_gradient(step, o);
   out.objective = out.limit.objective;
-  for (const auto& p : space.parameters()) {
-    if (!p.free) continue;
-    const double d = partial(out.limit.gradient, p.name);
-    if (p.scale == Scale::log)
-      out.gradient.push_back(d * candidate_value(c, p.name) * std::log(p.upper / p.lower));
-    else
-      out.gradient.push_back(d * (p.upper - p.lower));
-  }
+  out.gradient = unit_gradient(space, c, out.limit.gradient);
+  if (u_peak)
+    for (int a = 0; a < 2; ++a)
+      out.u_peak_gradient[a] = unit_gradient(space, c, out.limit.u_peak_gradient[a]);
   return out;
 }
 

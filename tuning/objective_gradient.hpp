@@ -19,16 +19,25 @@ struct ObjectiveGradient {
   double objective = 0.0;        // J at the point [µm]
   std::vector<double> gradient;  // dJ/du, one per free parameter (ParameterSpace order)
   LimitGradient limit;           // the limit and its physical partials
+  // With u_peak: d max|u| / du of each axis (the limit trial's peak sample held).
+  std::vector<double> u_peak_gradient[2];
 };
+
+// Physical partials d(.)/dtheta chained to the unit cube at the decoded candidate `c`: one per
+// free parameter (ParameterSpace order).
+std::vector<double> unit_gradient(const ParameterSpace& space, const TuneCandidate& c,
+                                  const LimitPartials& physical);
 
 // Whether the gradient exists for this scenario (converged objective, TDILC or PDILC with the
 // commanded index, no Δx among the free parameters); if not, why not in `why`.
 bool objective_gradient_applies(const TuneSettings& settings, const ParameterSpace& space,
                                 std::string* why = nullptr);
 
-// At the unit-cube point `unit` (enumerated settings from `base`). Throws pdilc::Error where
+// At the unit-cube point `unit` (enumerated settings from `base`); u_peak: also the peak |u|
+// gradients (one more adjoint solve per axis). Throws pdilc::Error where
 // objective_gradient_applies() is false.
 ObjectiveGradient objective_gradient(const Evaluator& evaluator, const ParameterSpace& space,
-                                     const std::vector<double>& unit, const TuneCandidate& base);
+                                     const std::vector<double>& unit, const TuneCandidate& base,
+                                     bool u_peak = false);
 
 }  // namespace pdilc

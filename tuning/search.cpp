@@ -13,6 +13,7 @@
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/parallel_for.hpp"
 #include "pdilc/base/size_limits.hpp"
+#include "pdilc/tuning/local_search.hpp"
 
 namespace pdilc {
 
@@ -239,6 +240,7 @@ class Search {
   }
 
   void local(std::size_t combo, std::vector<double> x, long budget) {
+    if (S_.local != LocalMethod::cobyla && with_gradient(combo, x, budget)) return;
     const std::size_t dim = x.size();
     struct Cache {
       std::vector<double> x;
@@ -305,6 +307,35 @@ class Search {
     (void)used;
   }
 
+  // The gradient local search (local_search.hpp); false where it does not apply (the reason is
+  // noted in the result's message, and COBYLA runs instead).
+  bool with_gradient(std::size_t combo, const std::vector<double>& x, long budget) {
+    std::string why;
+    const TuneCandidate b = base_with(combo, base_);
+    if (!gradient_local_applies(ev_, space_, b, &why)) {
+      std::lock_guard<std::mutex> lock(m_);
+      note_ = "local search by COBYLA (no gradient: " + why + ")";
+      return false;
+    }
+    LocalSearchHooks hooks;
+    hooks.evaluate = [&](const std::vector<double>& v, Evaluation* e) {
+      if (!reserve()) return false;
+      *e = evaluate(combo, v);
+      return true;
+    };
+    hooks.reserve = [&] {
+      // A gradient's cost counts as evaluations, so that budgets stay comparable.
+      if (!reserve()) return false;
+      ++evaluations_;
+      ++charged_;
+      return true;
+    };
+    const std::string error = gradient_local_search(ev_, space_, b, x, budget, hooks);
+    std::lock_guard<std::mutex> lock(m_);
+    if (!error.empty() && errors_.empty()) errors_ = error;
+    return true;
+  }
+
   SearchResult finish() {
     SearchResult r;
     r.best = best_;
@@ -314,6 +345,10 @@ class Search {
     r.seconds = elapsed();
     r.termination = static_cast<TuneTermination>(stop_reason_.load());
     r.message = errors_.empty() ? "" : "first error inside an evaluation: " + errors_;
+    const std::string charged =
+        charged_ > 0 ? std::to_string(charged_.load()) + " evaluations charged for gradients" : "";
+    for (const std::string& m : {note_, charged})
+      if (!m.empty()) r.message += (r.message.empty() ? "" : "; ") + m;
     long most = 0;
     for (const auto& [name, count] : violated_)
       if (count > most) most = count, r.most_violated = name;
@@ -330,6 +365,7 @@ class Search {
   Clock::time_point start_;
   std::atomic<long> evaluations_{0};
   std::atomic<long> reserved_{0};
+  std::atomic<long> charged_{0};  // of evaluations_: the gradients' cost (local_search.hpp)
   std::atomic<int> stop_reason_{0};
   std::mutex m_;
   Evaluation best_;
@@ -337,6 +373,7 @@ class Search {
   long feasible_ = 0;
   std::map<std::string, long> violated_;
   std::string errors_;
+  std::string note_;  // why the local search fell back to COBYLA
   std::string phase_ = "global";
   double last_progress_ = -1.0;
 };

@@ -75,6 +75,7 @@ TuneSettings TuneScenario::resolved_settings() const {
   s.ends = parse_pdilc_ends(ends);
   s.index = parse_pdilc_index(index);
   s.requirement = parse_requirement(require);
+  s.local = parse_local_method(local);
   s.validate();
   return s;
 }
@@ -92,7 +93,7 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
                 "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
                 "max_time_s",    "threads",    "robust",           "robust_plants", "out",
                 "ends",          "index",      "require",          "max_transient", "expand_box",
-                "global_radius"});
+                "global_radius", "local"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -214,6 +215,11 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
     const std::string v = t.string_or("require", "monotonic");
     at_key("require", [&] { parse_requirement(v); });
     if (take("require")) sc.require = v;
+  }
+  if (t.has("local")) {
+    const std::string v = t.string_or("local", sc.local);
+    at_key("local", [&] { parse_local_method(v); });
+    if (take("local")) sc.local = v;
   }
   if (t.has("expand_box")) {
     const bool v = t.boolean_or("expand_box", true);

@@ -18,14 +18,15 @@ struct TuneScenario {
   std::string axis_x, axis_y;           // identified axis files replacing a plant (optional)
   std::string controller = "pdilc";     // tdilc | pdilc
   std::string objective = "converged";  // converged | at:J | mean:J (TuneObjective)
-  std::string architectures = "parallel,serial";  // enumerated, comma-separated
-  std::string leads = "1,2,3,5,8,12,20,30,50";    // leads m, comma-separated
-  std::string ends = "time";                      // PDILC: time | pinned
-  std::string index = "commanded";                // PDILC: commanded | measured
-  std::string require = "monotonic";              // monotonic | rho
-  std::vector<std::string> free, fix;             // "NAME=LO:HI[:log]", "NAME=VALUE"
-  TuneSettings settings;                          // controller, architectures, leads: see above
-  std::string out = "report/tune";                // report directory
+  std::string architectures = "parallel,serial";        // enumerated, comma-separated
+  std::string leads = "1,2,3,5,8,12,20,30,50";          // leads m, comma-separated
+  std::string ends = "time";                            // PDILC: time | pinned
+  std::string index = "commanded";                      // PDILC: commanded | measured
+  std::string require = "monotonic";                    // monotonic | rho
+  std::string local = to_string(TuneSettings{}.local);  // slsqp | cobyla
+  std::vector<std::string> free, fix;                   // "NAME=LO:HI[:log]", "NAME=VALUE"
+  TuneSettings settings;            // controller, architectures, leads: see above
+  std::string out = "report/tune";  // report directory
 
   // The settings with the controller, objective (at:J and mean:J set the iterations J),
   // architectures and leads parsed; throws naming the option.

@@ -12,7 +12,15 @@ namespace pdilc {
 namespace {
 constexpr EnumName<Requirement> kRequirementNames[] = {{Requirement::monotonic, "monotonic"},
                                                        {Requirement::rho, "rho"}};
+constexpr EnumName<LocalMethod> kLocalNames[] = {
+    {LocalMethod::mma, "mma"}, {LocalMethod::slsqp, "slsqp"}, {LocalMethod::cobyla, "cobyla"}};
 }  // namespace
+
+const char* to_string(LocalMethod m) { return enum_name(kLocalNames, m); }
+
+LocalMethod parse_local_method(const std::string& text) {
+  return enum_from_name(kLocalNames, text, "--local");
+}
 
 const char* to_string(Requirement r) { return enum_name(kRequirementNames, r); }
 

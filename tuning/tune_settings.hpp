@@ -16,6 +16,12 @@ enum class Requirement { monotonic, rho };
 const char* to_string(Requirement r);
 Requirement parse_requirement(const std::string& text);  // throws naming --require
 
+// The local phase's method: MMA or SLSQP with the exact gradients (local_search.hpp), or the
+// derivative-free COBYLA (also the fallback wherever the gradient does not exist).
+enum class LocalMethod { mma, slsqp, cobyla };
+const char* to_string(LocalMethod m);
+LocalMethod parse_local_method(const std::string& text);  // throws naming --local
+
 struct TuneSettings {
   ControllerKind controller = ControllerKind::pdilc;
   // What is minimised (tune_objective.hpp): the learning limit's contour RMS by default.
@@ -80,6 +86,7 @@ struct TuneSettings {
   // Local refinements from the best global points: as many as threads, each with a large share
   // of the budget (measured: 2 starts beat 4 and 8 at 1200 evaluations, docs/tuning.md).
   int local_starts = 2;
+  LocalMethod local = LocalMethod::mma;  // the best measured (docs/tuning.md)
   long max_evals = 1200;     // all evaluations, global and local (~15 s on 2 free cores)
   double max_time_s = 60.0;  // wall-clock budget [s]
   int threads = 2;           // objective evaluations in parallel

@@ -78,6 +78,9 @@ void add_tune_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--monotonic-margin", s.monotonic_margin, "margin on sigma < 1")
       ->capture_default_str();
+  sub->add_option("--local", sc.local,
+                  "the local phase: mma | slsqp (exact gradients) | cobyla (derivative-free)")
+      ->capture_default_str();
   sub->add_option("--require", sc.require,
                   "the convergence required: monotonic (sigma < 1 and rho < 1) | rho (eq. (23) "
                   "only: any transient)")

@@ -95,6 +95,7 @@ TEST_CASE("tune scenario: bad values on their line, checked like the options",
   bad("require = \"sigma\"", "s.toml:3: tune.require: --require sigma: expected");
   bad("max_transient = 0.5", "s.toml:3: tune.max_transient: --max-transient 0.5: expected 0");
   bad("expand_box = 2", "s.toml:3: tune.expand_box: expected true or false, got integer");
+  bad("local = \"bfgs\"", "s.toml:3: tune.local: --local bfgs: expected mma, slsqp or cobyla");
 }
 
 TEST_CASE("tune scenario: the request of a scenario", "[tuning][scenario]") {

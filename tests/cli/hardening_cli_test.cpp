@@ -61,6 +61,7 @@ TEST_CASE("the number of learning iterations has an upper bound", "[cli][bad-inp
       "--iterations 1000000: expected at most 100000 learning iterations");
   bad("tune --iterations 200000 --no-report", "--iterations 200000: expected 1..100000");
   bad("tune --long-run 200000 --no-report", "--long-run 200000: expected -1");
+  bad("tune --local bfgs --no-report", "--local bfgs: expected mma, slsqp or cobyla");
 }
 
 TEST_CASE("long runs show their progress on a terminal, and only there", "[cli]") {

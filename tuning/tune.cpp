@@ -87,7 +87,7 @@ TuneCandidate beyond(const ParameterSpace& wider, const TuneCandidate& c,
 // that stops it is recorded in the contact.
 bool probe_bounds(const Evaluator& ev, ParameterSpace& space, const Evaluation& best,
                   std::vector<BoundContact>& contacts, double factor, bool widen,
-                  std::vector<std::string>& widened) {
+                  std::vector<std::string>& widened, Evaluation* best_probe = nullptr) {
   bool any = false;
   for (BoundContact& b : contacts) {
     if (physical_bound(b)) {
@@ -109,6 +109,8 @@ bool probe_bounds(const Evaluator& ev, ParameterSpace& space, const Evaluation& 
       widened.push_back(os.str());
       space = wider;
       any = true;
+      // The probe is a point of the wider box: the search continues from the best of them.
+      if (best_probe && pe.better_than(*best_probe)) *best_probe = pe;
     } else {
       b.reason = "the box limits it: widen it with --free";
     }
@@ -219,9 +221,12 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   for (int round = 0; settings.expand_box && round < settings.expand_rounds; ++round) {
     std::vector<BoundContact> contacts = at_bounds(o.space, o.search.best.candidate);
     if (contacts.empty() || (stop && stop->load())) break;
-    if (!probe_bounds(ev, o.space, o.search.best, contacts, settings.expand_factor, true,
-                      o.widened))
+    Evaluation probe = o.search.best;
+    if (!probe_bounds(ev, o.space, o.search.best, contacts, settings.expand_factor, true, o.widened,
+                      &probe))
       break;
+    o.search.evaluations += static_cast<long>(contacts.size());
+    if (probe.better_than(o.search.best)) o.search.best = probe;
     TuneSettings rs = settings;
     rs.max_evals = std::max<long>(20, settings.max_evals / 4);
     rs.max_time_s = std::max(1.0, settings.max_time_s - elapsed());

@@ -122,6 +122,6 @@ TEST_CASE("the gradient local search falls back to COBYLA where the objective ha
                                         "the converged objective)"));
 }
 
-TEST_CASE("--local bad value", "[tune][bad-input]") {
+TEST_CASE("tune's --local bad value", "[tune][bad-input]") {
   CHECK_THROWS_WITH(parse_local_method("bfgs"), "--local bfgs: expected mma, slsqp or cobyla");
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <nlopt.hpp>
 
+#include "pdilc/analysis/convergence.hpp"
+#include "pdilc/analysis/limit_gradient.hpp"
 #include "pdilc/analysis/noise_response.hpp"
 #include "pdilc/analysis/sensitivity_gradient.hpp"
 #include "pdilc/base/error.hpp"
@@ -160,8 +162,26 @@ class GradientLocal {
         differenced.push_back(a);
       }
     }
-    for (std::size_t i = 2; i < 6; ++i)
-      if (k.g[i] > -kNearActive) differenced.push_back(i);
+    // sigma's exact gradient per axis, computed once where a constraint needs it.
+    std::vector<double> dsigma[2];
+    bool have_dsigma[2] = {false, false}, tried[2] = {false, false};
+    const auto sigma_slope = [&](int a) {
+      if (!tried[a]) tried[a] = true, have_dsigma[a] = norm2_unit_gradient(c, a, &dsigma[a]);
+      return have_dsigma[a];
+    };
+    for (std::size_t i = 2; i < 6; ++i) {
+      if (!(k.g[i] > -kNearActive)) continue;
+      const int a = static_cast<int>(i % 2);
+      // The monotonic constraint is sigma (also where the Toeplitz bound caps it: flat there,
+      // sigma's slope leads back); rho is sigma's bound where the evaluator did not compute it
+      // (rho >= sigma). Both then take sigma's exact gradient; a computed rho a difference.
+      const bool sigma_like = i >= 4 || k.rho[a] >= k.norm2[a];
+      if (sigma_like && sigma_slope(a)) {
+        cur_.dg[i] = dsigma[a];
+        continue;
+      }
+      differenced.push_back(i);
+    }
     if (differenced.empty()) return true;
     for (std::size_t d = 0; d < dim; ++d) {
       std::vector<double> hi = cur_.x, lo = cur_.x;
@@ -179,6 +199,35 @@ class GradientLocal {
       }
     }
     return true;
+  }
+
+  // d sigma / du of one axis at the current candidate (limit_gradient.hpp, norm2_gradient:
+  // u^T dG v at the top singular pair); false where it does not apply or the budget is out.
+  bool norm2_unit_gradient(const TuneCandidate& c, int axis, std::vector<double>* out) {
+    if (!take()) return false;
+    try {
+      Stage quiet = ev_.stage_with(c);
+      for (int a = 0; a < 2; ++a) quiet.axis(a).measurement = Measurement{};
+      const LearningSetup setup =
+          resolve_learning(quiet, ev_.trajectory(), ev_.learning_settings(c));
+      AnalysisOptions ao;
+      ao.spectral_radius = false;
+      ao.keep_norm2_vector = true;
+      // The gradient is stationary in the vector's error (dsigma = u^T dG v at a singular
+      // pair): the search's own tolerance is enough.
+      ao.norm2_tolerance = 1e-6;
+      ao.norm2_max_applications = 300;
+      const AxisConvergence conv = analyze_axis(loops_[axis].with_pid(c.feedback[axis]), setup,
+                                                axis, ev_.trajectory().size(), ao);
+      if (conv.norm2_right.empty()) return false;
+      LearningStep step(TrialRunner(quiet, ev_.trajectory(), Integrator::exact), setup);
+      const Norm2Gradient g = norm2_gradient(step, axis, conv.norm2_right);
+      *out = unit_gradient(space_, c, g.gradient);
+      return true;
+    } catch (const std::exception& ex) {
+      if (error_.empty()) error_ = std::string("sigma gradient: ") + ex.what();
+      return false;
+    }
   }
 
   ConstraintValues probe(const std::vector<double>& unit) {

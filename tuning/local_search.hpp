@@ -5,11 +5,12 @@
 // (objective_gradient.hpp) and the constraints' gradients:
 //  - Ms of each feedback loop: exact (sensitivity_gradient.hpp, the peak frequency held);
 //  - peak |u| where an effort bound is set: exact (the limit trial's peak sample held);
-//  - rho and the monotonic constraint (sigma, or the Toeplitz frequency bound): no exact
-//    gradient is wired here yet (sigma's needs the top right singular vector, which the
-//    evaluator's Lanczos does not return), so a central difference of those constraints alone,
-//    taken only where one of them is near active (g > -kNearActive), and from an evaluator
-//    whose objective is one trial (at:1: the constraints are the same, the limit is not solved).
+//  - the monotonic constraint: sigma's exact gradient u^T dG v at its top singular pair
+//    (limit_gradient.hpp, norm2_gradient; the vector from one Lanczos run at the point, charged
+//    one evaluation per axis), taken only where it is near active (g > -kNearActive);
+//  - rho of eq. (23) (with --require rho, or near active) and an unstable loop's pole radius: a
+//    central difference of those constraints alone, from an evaluator whose objective is one
+//    trial (at:1: the constraints are the same, the limit is not solved).
 // Sequential inside one run: a seed reproduces a search. The limit is solved directly by
 // limit_gradient() (no iteration to warm-start).
 #include <functional>

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "pdilc/base/constants.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/number_text.hpp"
 #include "pdilc/tuning/search_box.hpp"
@@ -65,6 +66,13 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
   // effort bound), not the box, stop the optimum; a bound it still touches is widened after the
   // search (TuneSettings::expand_box).
   const BoxScales scales = box_scales(stage);
+  // Learning kd: the D term's gain on the grid is (kd / h) |e^{j theta} - 1| ~ (kd / h) theta,
+  // so it reaches the kp bound l at the lowest learning bandwidth the box allows (Q's lowest
+  // cutoff kQLow, theta = 2 pi kQLow Ts) when kd = l h / theta. A box of l h (the D term at
+  // Nyquist) stopped optimums that learn by the error's derivative (measured: kd 1.28 at a
+  // 4.6 Hz Q on the triangle, 190 times l h).
+  constexpr double kQLow = 0.5, kQHigh = 200.0;  // the cutoff's box [Hz]
+  const double kd_span = step * std::max(1.0, 1.0 / (2.0 * kPi * kQLow * stage.ts_s));
   for (int a = 0; a < 2; ++a) {
     const std::string ax = Stage::axis_name(a);
     const AxisModel& axis = stage.axis(a);
@@ -72,18 +80,17 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
     s.set_free("fb." + ax + ".kp", g.kp / 100.0, g.kp * 100.0, Scale::log);
     s.set_free("fb." + ax + ".ki", g.ki / 100.0, g.ki * 100.0, Scale::log);
     s.set_free("fb." + ax + ".kd", g.kd / 100.0, g.kd * 100.0, Scale::log);
-    // Learning gains: either sign (a non-minimum-phase loop can need a < 0); kd scaled so that
-    // kd/h spans the same range for the learning grid's step h (eq. (20)).
+    // Learning gains: either sign (a non-minimum-phase loop can need a < 0), eq. (20).
     const double l = scales.learning[a];
     s.set_free("learn." + ax + ".kp", -l, l, Scale::linear);
     s.set_fixed("learn." + ax + ".ki", axis.learning.ki);
-    s.set_free("learn." + ax + ".kd", -l * step, l * step, Scale::linear);
+    s.set_free("learn." + ax + ".kd", -l * kd_span, l * kd_span, Scale::linear);
   }
   // Q: a zero-phase low-pass whose cutoff is searched. A forgetting factor acts only without a
   // low-pass (QFilterSpec: the low-pass is Q), so it is fixed at 1 here: free, it would be a
   // dimension the objective does not depend on (check_free_parameters refuses that).
   s.set_fixed("q.forget", 1.0);
-  s.set_free("q.cutoff_hz", 0.5, 200.0, Scale::log);
+  s.set_free("q.cutoff_hz", kQLow, kQHigh, Scale::log);
   s.set_fixed("dx", 0.0);
   if (controller == ControllerKind::ccilc) {
     // The contour learning gains of eq. (C3), on the learning gains' ranges (h = Ts); ki fixed
@@ -92,7 +99,7 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
     const double l = std::min(scales.learning[0], scales.learning[1]);
     s.set_free("learn.c.kp", -l, l, Scale::linear);
     s.set_fixed("learn.c.ki", 0.5 * (stage.x.learning.ki + stage.y.learning.ki));
-    s.set_free("learn.c.kd", -l * step, l * step, Scale::linear);
+    s.set_free("learn.c.kd", -l * kd_span, l * kd_span, Scale::linear);
   }
   return s;
 }

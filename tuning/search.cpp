@@ -64,6 +64,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Local runs: at most this many starts, and a later round only with at least this budget per
+// run (a gradient run converges in ~150-400 evaluations on the triangle).
+constexpr std::size_t kMaxStarts = 64;
+constexpr long kMinLocalBudget = 100;
+
 struct Combo {
   Architecture architecture;
   int lead;
@@ -134,20 +139,30 @@ class Search {
     });
     std::vector<std::size_t> starts;
     for (std::size_t i : order) {
-      if (static_cast<int>(starts.size()) >= S_.local_starts) break;
+      if (starts.size() >= kMaxStarts) break;
       bool distinct = true;
       for (std::size_t s : starts)
         if (jobs[s].first == jobs[i].first && distance(jobs[s].second, jobs[i].second) < 0.05)
           distinct = false;
       if (distinct) starts.push_back(i);
     }
-    if (!starts.empty() && dim > 0 && budget_left()) {
-      phase_ = "local";
+    // Rounds of --local-starts parallel local runs from the best distinct global points, in
+    // order, each round sharing what is left of the budget: a local run that converges before
+    // its share leaves it to the next round's starts (the landscape has several basins:
+    // measured, local runs from different starts end 30 % apart). Each round waits for its runs,
+    // so a seed and an evaluation budget still reproduce a search.
+    phase_ = "local";
+    const std::size_t batch = static_cast<std::size_t>(std::max(1, S_.local_starts));
+    for (std::size_t next = 0; next < starts.size() && dim > 0 && budget_left();) {
       const long remaining = S_.max_evals - evaluations_.load();
-      const long per_start = std::max<long>(1, remaining / static_cast<long>(starts.size()));
-      parallel(starts.size(), [&](std::size_t k) {
-        local(jobs[starts[k]].first, jobs[starts[k]].second, per_start);
+      const std::size_t n = std::min(batch, starts.size() - next);
+      const long per_start = remaining / static_cast<long>(n);
+      if (per_start < kMinLocalBudget && next > 0) break;
+      parallel(n, [&](std::size_t k) {
+        local(jobs[starts[next + k]].first, jobs[starts[next + k]].second,
+              std::max<long>(1, per_start));
       });
+      next += n;
     }
     return finish();
   }

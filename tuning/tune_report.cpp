@@ -59,7 +59,7 @@ std::string TuneOutcome::summary() const {
                b = noisy ? baseline.expected_contour : baseline.rms_contour;
   os << "tuned contour RMS " << t << " µm" << (noisy ? " (expected, with noise)" : "")
      << " against " << b << " µm with the paper's gains (objective "
-     << settings.objective.to_string() << ", " << format_number("%.3f", b > 0.0 ? t / b : 0.0)
+     << settings.objective.to_string() << ", " << format_number("%.4g", b > 0.0 ? t / b : 0.0)
      << "x); " << certification_text() << "; " << search.summary();
   return os.str();
 }
@@ -80,20 +80,21 @@ std::string TuneOutcome::long_run_summary() const {
   if (tuned_long.history.empty()) return "";
   const int J = tuned_run.final_record().iteration;
   std::ostringstream os;
-  const auto f3 = [](double v) { return format_number("%.3f", v); };
+  // 4 significant digits: a tuned error of a few nm keeps its digits.
+  const auto num = [](double v) { return significant(v, 4); };
   const auto& t = tuned_long.final_record();
   os << "Beyond the budget (" << t.iteration << " iterations; the objective sees iteration " << J
-     << " only): tuned contour RMS " << f3(tuned_run.final_record().rms_contour)
-     << " µm at iteration " << J << ", " << f3(t.rms_contour) << " µm at iteration " << t.iteration
-     << " (RMS x " << f3(t.rms_x) << ", y " << f3(t.rms_y) << " µm)";
+     << " only): tuned contour RMS " << num(tuned_run.final_record().rms_contour)
+     << " µm at iteration " << J << ", " << num(t.rms_contour) << " µm at iteration " << t.iteration
+     << " (RMS x " << num(t.rms_x) << ", y " << num(t.rms_y) << " µm)";
   if (const IterationRecord* w = worst_after(tuned_long, J))
-    os << ", at most " << f3(w->rms_contour) << " µm after iteration " << J << " (iteration "
+    os << ", at most " << num(w->rms_contour) << " µm after iteration " << J << " (iteration "
        << w->iteration << ")";
   if (tuned_long.status != RunStatus::completed) os << "; " << tuned_long.message;
   const auto& b = baseline_long.final_record();
   os << ". Paper gains: ";
   if (baseline_long.status == RunStatus::completed)
-    os << f3(b.rms_contour) << " µm at iteration " << b.iteration << " ("
+    os << num(b.rms_contour) << " µm at iteration " << b.iteration << " ("
        << format_number("%.3g", b.rms_contour / baseline_run.final_record().rms_contour)
        << "x its value at iteration " << J << ")";
   else
@@ -112,24 +113,25 @@ std::string TuneOutcome::long_run_summary() const {
 std::string format_tune_table(const TuneOutcome& o) {
   std::ostringstream os;
   const int J = o.tuned_run.final_record().iteration;
-  const auto f3 = [](double v) { return format_number("%.3f", v); };
+  // 4 significant digits: a tuned error of a few nm keeps its digits.
+  const auto num = [](double v) { return significant(v, 4); };
   const auto row = [&](const std::string& name, const LearningRun* r, const LearningLimit* lim,
                        const LearningRun* verification, const Evaluation& ev) {
     os << "| " << name << " | ";
     if (!r)
       os << "-";
     else if (r->status == RunStatus::completed)
-      os << f3(r->final_record().rms_contour);
+      os << num(r->final_record().rms_contour);
     else
       os << "diverged";
     os << " | ";
     // With measurement noise the converged contour is the expected one (never below the noise
     // floor), the noise-free limit beside it.
     if (lim && lim->reached() && ev.noise_contour > 0.0)
-      os << f3(ev.expected_contour) << " with noise (noise-free " << f3(lim->rms_contour) << ") | "
-         << f3(lim->rms_x) << " | " << f3(lim->rms_y) << " | ";
+      os << num(ev.expected_contour) << " with noise (noise-free " << num(lim->rms_contour)
+         << ") | " << num(lim->rms_x) << " | " << num(lim->rms_y) << " | ";
     else if (lim && lim->reached())
-      os << f3(lim->rms_contour) << " | " << f3(lim->rms_x) << " | " << f3(lim->rms_y) << " | ";
+      os << num(lim->rms_contour) << " | " << num(lim->rms_x) << " | " << num(lim->rms_y) << " | ";
     else
       os << "not reached (rho = "
          << format_number("%.6g", std::max(ev.constraints.rho[0], ev.constraints.rho[1]))
@@ -148,7 +150,7 @@ std::string format_tune_table(const TuneOutcome& o) {
   row("tuned", &o.tuned_run, &o.tuned_limit, &o.tuned_verification, o.search.best);
   const double b = o.baseline.rms_contour;
   os << "\ntuned / paper contour RMS (objective " << o.settings.objective.to_string()
-     << "): " << format_number("%.3f", b > 0.0 ? o.search.best.rms_contour / b : 0.0) << "\n";
+     << "): " << format_number("%.4g", b > 0.0 ? o.search.best.rms_contour / b : 0.0) << "\n";
   if (const std::string v = o.verification_summary(); !v.empty()) os << "\n" << v << "\n";
   if (!o.references.empty()) {
     os << "\nReferences, what the stage model permits: model-based laws at their learning limit "
@@ -162,7 +164,7 @@ std::string format_tune_table(const TuneOutcome& o) {
     if (best && o.tuned_limit.reached() && best->rms_contour > 0.0)
       os << "\nThe tuned PD-type law converges to "
          << format_number("%.3g", o.tuned_limit.rms_contour / best->rms_contour) << "x the "
-         << best->law << " limit (" << format_number("%.3f", best->rms_contour) << " µm).\n";
+         << best->law << " limit (" << format_number("%.4g", best->rms_contour) << " µm).\n";
   }
   if (const std::string l = o.long_run_summary(); !l.empty()) os << "\n" << l << "\n";
   return os.str();

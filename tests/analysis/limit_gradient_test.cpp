@@ -10,6 +10,7 @@
 #include <functional>
 #include <string>
 
+#include "pdilc/analysis/convergence.hpp"
 #include "pdilc/analysis/krylov.hpp"
 #include "pdilc/analysis/lifted_operator.hpp"
 #include "pdilc/analysis/sensitivity_gradient.hpp"
@@ -389,6 +390,50 @@ TEST_CASE("2-norm gradient: dsigma = u^T dG v against differences of a dense SVD
                      << ", sigma " << sigma);
         CHECK(std::abs(an - fd) <= 1e-5 * std::max(std::abs(fd), 1e-3 * largest));
       }
+    }
+  }
+}
+
+TEST_CASE("the analysis keeps sigma's singular vector, and its gradient is sigma's difference",
+          "[gradient][analysis]") {
+  // What the tuner's local search does for the monotonic constraint: analyze_axis with
+  // keep_norm2_vector, then norm2_gradient at that vector; checked against central differences
+  // of the analysis' own sigma (Lanczos, tight tolerance) in each learning gain and a feedback
+  // gain, on a trial long enough for Lanczos (not the dense SVD).
+  const Stage st0 = builtin_paper_stage();
+  const Trajectory tr = test::short_triangle(st0);
+  const Point p0 = stiff_point(ControllerKind::tdilc, 2);
+  const auto analyse = [&](const Point& p, int axis) {
+    const Stage s = stage_of(p);
+    AnalysisOptions ao;
+    ao.spectral_radius = false;
+    ao.keep_norm2_vector = true;
+    ao.norm2_tolerance = 1e-12;
+    ao.norm2_max_applications = 3000;
+    ao.dense_always = 0;
+    return analyze_axis(AxisLoop::from_axis(s.axis(axis), s.ts_s, Stage::axis_name(axis)),
+                        resolve_learning(s, tr, settings_of(p)), axis, tr.size(), ao);
+  };
+  for (int axis = 0; axis < 2; ++axis) {
+    const AxisConvergence c = analyse(p0, axis);
+    REQUIRE(c.norm2_right.size() == c.dimension);
+    double n2 = 0.0;
+    for (double v : c.norm2_right) n2 += v * v;
+    CHECK(n2 == Approx(1.0).epsilon(1e-9));
+    LearningStep step = step_of(p0, tr);
+    const Norm2Gradient g = norm2_gradient(step, axis, c.norm2_right);
+    CHECK(g.sigma == Approx(c.norm2).epsilon(1e-9));
+    for (const auto& par : parameters(p0.cutoff_hz > 0.0)) {
+      if (par.name.find(axis == 0 ? ".x." : ".y.") == std::string::npos) continue;
+      Point p = p0;
+      const double x = par.value(p), an = par.partial(g.gradient);
+      const double h = 1e-4 * std::max(std::abs(x), 1e-3);
+      par.value(p) = x + h;
+      const double up = analyse(p, axis).norm2;
+      par.value(p) = x - h;
+      const double fd = (up - analyse(p, axis).norm2) / (2.0 * h);
+      INFO("axis " << axis << ", " << par.name << ": analytic " << an << ", difference " << fd);
+      CHECK(std::abs(an - fd) <= 1e-4 * std::max(std::abs(fd), 1e-3 * std::abs(an)) + 1e-9);
     }
   }
 }

@@ -42,16 +42,20 @@ void check_unit_gradient(ControllerKind controller, double weight_axes) {
   double largest = 0.0;
   for (double d : g.gradient) largest = std::max(largest, std::abs(d));
   REQUIRE(largest > 0.0);
-  // The unit cube's step: small enough for the widest default range (the learning gains span
-  // -s..s with s up to ~10 on this stage: 2.5e-5 of it is 5e-4 in kp), large enough that the
-  // solves' 1e-10 residual stays far below the difference.
+  // The unit cube's step, large enough that the solves' 1e-10 residual stays far below the
+  // difference; Richardson-extrapolated (truncation O(h^4)) because the widest default ranges
+  // (learning kd spans -s h / theta..s h / theta, ~3 on this stage) make 2.5e-5 of a unit a
+  // step whose O(h^2) error is ~1e-4 of the partial.
   const double h = 2.5e-5;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    std::vector<double> p = u, m = u;
-    p[i] += h, m[i] -= h;
-    const double fd = (objective_gradient(ev, space, p, base).objective -
-                       objective_gradient(ev, space, m, base).objective) /
-                      (2.0 * h);
+    const auto central = [&](double step) {
+      std::vector<double> p = u, m = u;
+      p[i] += step, m[i] -= step;
+      return (objective_gradient(ev, space, p, base).objective -
+              objective_gradient(ev, space, m, base).objective) /
+             (2.0 * step);
+    };
+    const double fd = (4.0 * central(0.5 * h) - central(h)) / 3.0;
     INFO(names[i] << ": analytic " << g.gradient[i] << ", central difference " << fd);
     CHECK(std::abs(g.gradient[i] - fd) <= 1e-5 * std::max(std::abs(fd), 1e-3 * largest));
   }

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "pdilc/base/constants.hpp"
 #include "pdilc/plants/stage_file.hpp"
 #include "pdilc/tuning/evaluator.hpp"
 #include "pdilc/tuning/search.hpp"
@@ -85,7 +86,8 @@ TEST_CASE("CCILC's contour learning gains are decision variables of its space on
   const BoxScales scales = box_scales(st);
   const double l = std::min(scales.learning[0], scales.learning[1]);
   CHECK(s.get("learn.c.kp").upper == Approx(l).epsilon(1e-15));
-  CHECK(s.get("learn.c.kd").upper == Approx(l * st.ts_s).epsilon(1e-15));
+  // kd: the D term's gain kd w at the box's lowest Q cutoff (0.5 Hz) equals l.
+  CHECK(s.get("learn.c.kd").upper * 2.0 * kPi * 0.5 == Approx(l).epsilon(1e-12));
   CHECK_FALSE(s.get("learn.c.ki").free);
   CHECK(s.get("learn.c.ki").value == 0.5 * (st.x.learning.ki + st.y.learning.ki));
   std::vector<double> u(s.dimension(), 0.5);

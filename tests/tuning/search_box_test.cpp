@@ -45,6 +45,11 @@ TEST_CASE("the default box is two decades around the stage's PID and |a H| <= 2 
     }
     CHECK(s.learning[a] == Approx(std::max(2.0, 2.0 / peak_min)).epsilon(0.02));
     CHECK(space.get("learn." + ax + ".kp").upper == Approx(s.learning[a]));
+    // kd: the D term's gain kd w reaches the kp bound at Q's lowest cutoff in the box.
+    const ParameterDef& fc = space.get("q.cutoff_hz");
+    CHECK(space.get("learn." + ax + ".kd").upper * 2.0 * kPi * fc.lower ==
+          Approx(s.learning[a]).epsilon(1e-12));
+    CHECK(space.get("learn." + ax + ".kd").lower == -space.get("learn." + ax + ".kd").upper);
   }
 }
 
@@ -102,9 +107,10 @@ TEST_CASE("a box that limits the optimum is widened, and says so", "[tune][box]"
   req.settings.max_evals = 60;
   req.settings.max_time_s = 600;
   req.space = ParameterSpace::defaults(st, ControllerKind::tdilc, st.ts_s);
-  // Feedback gains held at a third of the paper's at most: a stiffer loop is better on this
-  // stage, so the optimum sits on these upper bounds with every constraint inactive.
-  for (const char* n : {"fb.x.kp", "fb.y.kp"}) req.space.set_free(n, 0.1, 1.0, Scale::log);
+  // Q's cutoff held at 1 Hz at most: a wider Q learns more of the reference (the tuned points
+  // have 8-10 Hz), so the optimum sits on this upper bound with every constraint inactive.
+  req.space.set_free("q.cutoff_hz", 0.25, 1.0, Scale::log);
+  req.settings.u_max = "none";  // the effort bound would be active there on this short path
   req.settings.expand_box = false;
   const TuneOutcome off = run_tune(req);
   bool limited = false;
@@ -112,14 +118,16 @@ TEST_CASE("a box that limits the optimum is widened, and says so", "[tune][box]"
   for (const auto& b : off.at_bounds) contacts += b.summary() + "; ";
   INFO("on a bound: " << contacts << " best " << off.search.best.candidate.describe());
   for (const auto& b : off.at_bounds)
-    if (b.name.rfind("fb.", 0) == 0 && b.upper)
+    if (b.name == "q.cutoff_hz" && b.upper)
       limited = limited || b.reason.find("the box limits it") != std::string::npos;
   CHECK(limited);
   CHECK(off.widened.empty());
   req.settings.expand_box = true;
   const TuneOutcome on = run_tune(req);
   REQUIRE_FALSE(on.widened.empty());
-  CHECK_THAT(on.widened.front(), Catch::Contains("upper bound 1 -> 10"));
+  std::string widened;
+  for (const auto& w : on.widened) widened += w + "; ";
+  CHECK_THAT(widened, Catch::Contains("q.cutoff_hz upper bound 1 -> 10"));
   CHECK(on.search.best.objective < off.search.best.objective);
   for (const auto& b : on.at_bounds) CHECK(b.reason.find("the box limits it") == std::string::npos);
 }

@@ -154,6 +154,7 @@ class AxisAnalysis {
       r_.norm2_rel_accuracy = std::min(r_.norm2_rel_accuracy, (r_.freq_sup - r_.norm2) / r_.norm2);
     top_ = ne.top;
     const Eigen::VectorXd& top = ne.top;
+    if (o_.keep_norm2_vector) r_.norm2_right.assign(top.data(), top.data() + top.size());
     if (top.size() == static_cast<Eigen::Index>(d) && d >= 4) {
       const Eigen::Index k = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(d) / 50);
       const double total = top.squaredNorm();

@@ -46,6 +46,9 @@ struct AnalysisOptions {
   // Start Arnoldi on G from sigma's top right singular vector, and on G^T from the top left one
   // (near the top eigenvectors when G is close to normal), instead of a random vector.
   bool rho_warm_start = true;
+  // Keep sigma's top right singular vector in AxisConvergence::norm2_right (N doubles): what
+  // sigma's exact gradient needs (limit_gradient.hpp, norm2_gradient).
+  bool keep_norm2_vector = false;
   std::size_t dense_always = 200;  // dimension up to which rho and sigma are computed densely
   std::size_t dense_limit = 600;   // dense fallback for rho when Arnoldi fails
   int frequency_points = 2048;     // grid points (linear) + half as many (logarithmic)
@@ -86,7 +89,8 @@ struct AxisConvergence {
   double norm2 = 0.0;               // a Rayleigh-Ritz value: a lower bound, accurate to
   double norm2_rel_accuracy = 0.0;  // this relative bound (|sigma_true - norm2| / norm2)
   bool norm2_converged = false;
-  int norm2_applications = 0;  // applications of G^T G
+  int norm2_applications = 0;       // applications of G^T G
+  std::vector<double> norm2_right;  // sigma's top right singular vector (keep_norm2_vector)
   // Energy of the top right singular vector (the worst-case direction) in the first and last 2%
   // of the grid: near 1 when sigma is set by the trial's ends rather than by its interior.
   double sigma_start_share = 0.0, sigma_end_share = 0.0;

@@ -22,6 +22,13 @@ find_package(toml11 REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(Spectra REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+# Optional: the tuner's evaluations on MPI ranks (OpenMPI, Debian's libopenmpi-dev; the C API),
+# on by default where MPI is found; the libraries and the CLI build without it.
+find_package(MPI COMPONENTS C QUIET)
+option(PDILC_WITH_MPI "Build the MPI evaluation pool (mpirun -np K pdilc tune)" ${MPI_C_FOUND})
+if(PDILC_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+endif()
 
 # ---------------------------------------------------------------------------------------------
 # The layers. Each is a static library whose headers are included as <pdilc/LAYER/name.hpp>.
@@ -44,6 +51,11 @@ pdilc_layer(identification identification     PUBLIC pdilc::sim PRIVATE Ceres::c
 pdilc_layer(tuning         tuning             PUBLIC pdilc::analysis PRIVATE NLopt::nlopt)
 pdilc_layer(export         export             PUBLIC pdilc::tuning)
 pdilc_layer(compare        compare            PUBLIC pdilc::tuning)
+if(PDILC_WITH_MPI)
+  pdilc_layer(mpi          mpi                PUBLIC pdilc::tuning PRIVATE MPI::MPI_C)
+  pdilc_use_pch(pdilc_mpi)
+  set(PDILC_FIND_MPI "find_dependency(MPI COMPONENTS C)")
+endif()
 # The layers that link Eigen compile with the shared precompiled header
 # (cmake/PdilcPrecompiledHeaders.cmake).
 foreach(layer plants sim learning analysis report identification tuning export compare)
@@ -81,6 +93,10 @@ add_executable(pdilc ${PDILC_CLI_SOURCES})
 target_compile_options(pdilc PRIVATE -Wall -Wextra)
 target_link_libraries(pdilc PRIVATE pdilc::pdilc CLI11::CLI11)
 pdilc_use_pch(pdilc)
+if(PDILC_WITH_MPI)
+  target_link_libraries(pdilc PRIVATE pdilc::mpi)
+  target_compile_definitions(pdilc PRIVATE PDILC_WITH_MPI)
+endif()
 # Every subcommand's file includes CLI11, which compiles ~7 s of its own code into each file that
 # includes it (its validators and their std::function objects, at -O3): compiled in batches of
 # 8 files, the executable builds it twice instead of ten times (docs/performance.md).
@@ -117,6 +133,9 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
     "libeigen3-dev, libsundials-dev, libceres-dev, libnlopt-cxx-dev, libtoml11-dev, nlohmann-json3-dev, libspectra-dev, gnuplot-nox")
+if(PDILC_WITH_MPI)  # pdilc::mpi's installed configuration finds MPI
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", libopenmpi-dev")
+endif()
 include(CPack)
 
 if(PDILC_BUILD_TESTS)
@@ -128,6 +147,10 @@ if(PDILC_BUILD_TESTS)
   add_library(pdilc_catch_main STATIC tests/catch_main.cpp)
   target_link_libraries(pdilc_catch_main PUBLIC Catch2::Catch2)
   file(GLOB_RECURSE PDILC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp)
+  # The MPI component's tests (tests/mpi) exist only where it is built.
+  if(NOT PDILC_WITH_MPI)
+    list(FILTER PDILC_TEST_SOURCES EXCLUDE REGEX "/tests/mpi/")
+  endif()
   add_executable(pdilc_tests ${PDILC_TEST_SOURCES})
   target_compile_options(pdilc_tests PRIVATE -Wall -Wextra)
   target_include_directories(pdilc_tests PRIVATE ${CMAKE_SOURCE_DIR})
@@ -137,6 +160,10 @@ if(PDILC_BUILD_TESTS)
     PDILC_CLI_PATH="$<TARGET_FILE:pdilc>" PDILC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     PDILC_PROJECT_VERSION="${PROJECT_VERSION}" PDILC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(pdilc_tests pdilc)
+  if(PDILC_WITH_MPI)
+    target_link_libraries(pdilc_tests PRIVATE pdilc::mpi)
+    target_compile_definitions(pdilc_tests PRIVATE PDILC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   catch_discover_tests(pdilc_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
 

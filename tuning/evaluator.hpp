@@ -73,6 +73,7 @@ class Evaluator {
   LearningSettings learning_settings(const TuneCandidate& c) const;
   Stage stage_with(const TuneCandidate& c, std::size_t plant = 0) const;
   const Trajectory& trajectory() const { return trajectory_; }
+  std::size_t plant_count() const { return plants_.size(); }
   const TuneSettings& settings() const { return settings_; }
   double penalty() const { return penalty_; }
 

@@ -163,30 +163,40 @@ class GradientLocal {
     for (std::size_t i = 2; i < 6; ++i)
       if (k.g[i] > -kNearActive) differenced.push_back(i);
     if (differenced.empty()) return true;
+    // The 2 dim probes are independent: one batch, on the pool's workers.
+    std::vector<TuneCandidate> probes;
+    std::vector<double> width(dim);
     for (std::size_t d = 0; d < dim; ++d) {
       std::vector<double> hi = cur_.x, lo = cur_.x;
       hi[d] = std::min(1.0, hi[d] + kStep);
       lo[d] = std::max(0.0, lo[d] - kStep);
       if (!take() || !take()) return false;
-      const ConstraintValues ch = probe(hi), cl = probe(lo);
+      probes.push_back(space_.decode(hi, base_));
+      probes.push_back(space_.decode(lo, base_));
+      width[d] = hi[d] - lo[d];
+    }
+    const std::vector<ConstraintValues> values = probe(probes);
+    for (std::size_t d = 0; d < dim; ++d) {
+      const ConstraintValues &ch = values[2 * d], &cl = values[2 * d + 1];
       for (std::size_t i : differenced) {
         // Where the Toeplitz frequency bound caps the monotonic constraint above 1 (the bound is
         // 1 at a learning-filter zero), the constraint is flat: sigma's slope leads back.
         const bool capped = i >= 4 && k.monotonic[i - 4] < k.norm2[i - 4];
         const double vh = capped ? ch.norm2[i - 4] : ch.g[i];
         const double vl = capped ? cl.norm2[i - 4] : cl.g[i];
-        cur_.dg[i][d] = (vh - vl) / (hi[d] - lo[d]);
+        cur_.dg[i][d] = (vh - vl) / width[d];
       }
     }
     return true;
   }
 
-  ConstraintValues probe(const std::vector<double>& unit) {
-    try {
-      return probe_.evaluate(space_.decode(unit, base_)).constraints;
-    } catch (const std::exception&) {
-      return cur_.e.constraints;  // an unusable probe: no slope from it
-    }
+  std::vector<ConstraintValues> probe(const std::vector<TuneCandidate>& candidates) {
+    ThreadedEvaluationPool here(1);
+    EvaluationPool& pool = hooks_.pool ? *hooks_.pool : here;
+    std::vector<ConstraintValues> out;
+    for (const auto& e : pool.evaluate_all(probe_, candidates))
+      out.push_back(e ? e->constraints : cur_.e.constraints);  // unusable: no slope from it
+    return out;
   }
 
   LocalMethod method_;

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "pdilc/tuning/evaluation_pool.hpp"
 #include "pdilc/tuning/evaluator.hpp"
 #include "pdilc/tuning/parameter_space.hpp"
 
@@ -32,6 +33,9 @@ struct LocalSearchHooks {
   std::function<bool(const std::vector<double>&, Evaluation*)> evaluate;
   // Takes one more evaluation out of the budget; false: none left.
   std::function<bool()> reserve;
+  // Where the central difference's probes run, all of one gradient as one batch (null: one
+  // after the other on the calling thread).
+  EvaluationPool* pool = nullptr;
 };
 
 // Whether the gradient local search applies (else COBYLA, and why not in `why`): the converged

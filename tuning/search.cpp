@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlopt.hpp>
 #include <random>
@@ -11,7 +12,6 @@
 
 #include "pdilc/base/enum_names.hpp"
 #include "pdilc/base/error.hpp"
-#include "pdilc/base/parallel_for.hpp"
 #include "pdilc/base/size_limits.hpp"
 #include "pdilc/tuning/local_search.hpp"
 
@@ -72,8 +72,11 @@ struct Combo {
 class Search {
  public:
   Search(const Evaluator& ev, const ParameterSpace& space, const TuneCandidate& base,
-         const std::atomic<bool>* stop, const std::function<void(const SearchStatus&)>& progress)
+         const std::atomic<bool>* stop, const std::function<void(const SearchStatus&)>& progress,
+         EvaluationPool* pool)
       : ev_(ev), space_(space), base_(base), stop_(stop), progress_(progress), S_(ev.settings()) {
+    if (!pool) own_pool_ = std::make_unique<ThreadedEvaluationPool>(S_.threads);
+    pool_ = pool ? pool : own_pool_.get();
     start_ = Clock::now();
     for (Architecture a : S_.architectures)
       for (int m : S_.leads) combos_.push_back({a, m});
@@ -206,16 +209,16 @@ class Search {
     return false;
   }
 
-  // Runs f(0..count-1) on the worker threads, each index once.
+  // Runs f(0..count-1) on the pool's workers, each index once.
   template <class F>
   void parallel(std::size_t count, F&& f) {
-    parallel_for(count, S_.threads, f);
+    pool_->for_each(count, f);
   }
 
   Evaluation evaluate(std::size_t combo, const std::vector<double>& unit) {
     Evaluation e;
     try {
-      e = ev_.evaluate(space_.decode(unit, base_with(combo, base_)));
+      e = pool_->evaluate(ev_, space_.decode(unit, base_with(combo, base_)));
     } catch (const std::exception& ex) {
       // Never let an exception cross into NLopt: an unusable point is a penalty.
       e.candidate = space_.decode(unit, base_with(combo, base_));
@@ -330,6 +333,7 @@ class Search {
       ++charged_;
       return true;
     };
+    hooks.pool = pool_;
     const std::string error = gradient_local_search(ev_, space_, b, x, budget, hooks);
     std::lock_guard<std::mutex> lock(m_);
     if (!error.empty() && errors_.empty()) errors_ = error;
@@ -360,6 +364,8 @@ class Search {
   TuneCandidate base_;
   const std::atomic<bool>* stop_;
   std::function<void(const SearchStatus&)> progress_;
+  std::unique_ptr<EvaluationPool> own_pool_;
+  EvaluationPool* pool_ = nullptr;
   const TuneSettings& S_;
   std::vector<Combo> combos_;
   Clock::time_point start_;
@@ -382,14 +388,16 @@ class Search {
 
 SearchResult run_refinement(const Evaluator& evaluator, const ParameterSpace& space,
                             const TuneCandidate& start, const std::atomic<bool>* stop,
-                            const std::function<void(const SearchStatus&)>& progress) {
-  return Search(evaluator, space, start, stop, progress).refine(start);
+                            const std::function<void(const SearchStatus&)>& progress,
+                            EvaluationPool* pool) {
+  return Search(evaluator, space, start, stop, progress, pool).refine(start);
 }
 
 SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space,
                         const TuneCandidate& base, const std::atomic<bool>* stop,
-                        const std::function<void(const SearchStatus&)>& progress) {
-  return Search(evaluator, space, base, stop, progress).run();
+                        const std::function<void(const SearchStatus&)>& progress,
+                        EvaluationPool* pool) {
+  return Search(evaluator, space, base, stop, progress, pool).run();
 }
 
 }  // namespace pdilc

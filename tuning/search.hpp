@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pdilc/tuning/evaluation_pool.hpp"
 #include "pdilc/tuning/evaluator.hpp"
 #include "pdilc/tuning/parameter_space.hpp"
 
@@ -43,15 +44,18 @@ struct SearchResult {
 std::vector<std::vector<double>> halton_points(std::size_t count, std::size_t dimension,
                                                unsigned seed);
 
-// `stop` is polled: setting it (Ctrl-C) ends the search with the best point so far.
+// `stop` is polled: setting it (Ctrl-C) ends the search with the best point so far. `pool`:
+// where the evaluations run (null: the settings' threads of this process).
 SearchResult run_search(const Evaluator& evaluator, const ParameterSpace& space,
                         const TuneCandidate& base, const std::atomic<bool>* stop = nullptr,
-                        const std::function<void(const SearchStatus&)>& progress = {});
+                        const std::function<void(const SearchStatus&)>& progress = {},
+                        EvaluationPool* pool = nullptr);
 
 // A local search from `start` alone, in its architecture and lead, within the evaluator's
 // budget: the search continued after its box was widened (tune.cpp).
 SearchResult run_refinement(const Evaluator& evaluator, const ParameterSpace& space,
                             const TuneCandidate& start, const std::atomic<bool>* stop = nullptr,
-                            const std::function<void(const SearchStatus&)>& progress = {});
+                            const std::function<void(const SearchStatus&)>& progress = {},
+                            EvaluationPool* pool = nullptr);
 
 }  // namespace pdilc

@@ -85,10 +85,24 @@ TuneCandidate beyond(const ParameterSpace& wider, const TuneCandidate& c,
 // Probes each bound the best point touches: one evaluation a step beyond it. Feasible and
 // better: the box limits the optimum (returned true, `space` widened there); else the reason
 // that stops it is recorded in the contact.
-bool probe_bounds(const Evaluator& ev, ParameterSpace& space, const Evaluation& best,
-                  std::vector<BoundContact>& contacts, double factor, bool widen,
-                  std::vector<std::string>& widened, Evaluation* best_probe = nullptr) {
+// The probes are independent (each widens its own parameter's bound): one batch on the pool.
+bool probe_bounds(const Evaluator& ev, EvaluationPool& pool, ParameterSpace& space,
+                  const Evaluation& best, std::vector<BoundContact>& contacts, double factor,
+                  bool widen, std::vector<std::string>& widened, Evaluation* best_probe = nullptr) {
+  std::vector<TuneCandidate> probes;
+  for (const BoundContact& b : contacts) {
+    if (physical_bound(b)) continue;
+    ParameterSpace wider = space;
+    widen_bound(wider, b, factor);
+    probes.push_back(beyond(wider, best.candidate, b));
+  }
+  std::vector<Evaluation> evaluated;
+  for (auto& e : pool.evaluate_all(ev, probes)) {
+    if (!e) fail("tune: the evaluation beyond a bound of the best point failed");
+    evaluated.push_back(std::move(*e));
+  }
   bool any = false;
+  std::size_t next = 0;
   for (BoundContact& b : contacts) {
     if (physical_bound(b)) {
       b.reason = "a physical limit";
@@ -96,7 +110,7 @@ bool probe_bounds(const Evaluator& ev, ParameterSpace& space, const Evaluation& 
     }
     ParameterSpace wider = space;
     const double new_bound = widen_bound(wider, b, factor);
-    const Evaluation pe = ev.evaluate(beyond(wider, best.candidate, b));
+    const Evaluation& pe = evaluated[next++];
     if (!pe.feasible()) {
       b.reason = "beyond it: " + pe.constraints.worst();
     } else if (!(pe.objective < best.objective)) {
@@ -163,10 +177,7 @@ std::string TuneOutcome::certification_text() const {
          what;
 }
 
-TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
-                     const std::function<void(const SearchStatus&)>& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  req.settings.validate();
+std::vector<Stage> tune_plants(const TuneRequest& req) {
   std::vector<Stage> plants{req.stage};
   if (req.settings.robust) {
     require(!req.perturbed.empty(),
@@ -174,6 +185,24 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
             "--axis-x/--axis-y files from `pdilc identify`)");
     plants.insert(plants.end(), req.perturbed.begin(), req.perturbed.end());
   }
+  for (const Stage& s : req.stages) {
+    // One trajectory, sampled once, and one discrete controller for all of them.
+    require(s.ts_s == req.stage.ts_s, "--robust-stages: stage '", s.name, "' has Ts = ", s.ts_s,
+            " s, the tuned stage '", req.stage.name, "' Ts = ", req.stage.ts_s,
+            " s: expected the same sample time for every stage");
+    plants.push_back(s);
+  }
+  return plants;
+}
+
+TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
+                     const std::function<void(const SearchStatus&)>& progress,
+                     EvaluationPool* pool) {
+  const auto t0 = std::chrono::steady_clock::now();
+  req.settings.validate();
+  const std::vector<Stage> plants = tune_plants(req);
+  ThreadedEvaluationPool threads(req.settings.threads);
+  if (!pool) pool = &threads;
   TuneOutcome o;
   // Baseline: the paper's gains in reproduce's configuration, same scenario and budget. Its
   // time tells whether the budget allows the search at all, and its control effort sets the
@@ -205,7 +234,7 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   // Search from the baseline's feedback gains within the free space.
   TuneCandidate start = base;
   start.q_order = req.settings.q_order;
-  o.search = run_search(ev, req.space, start, stop, progress);
+  o.search = run_search(ev, req.space, start, stop, progress, pool);
   if (!o.search.found_feasible)
     fail("tune: none of the ", o.search.evaluations,
          " evaluated points is feasible; the constraint violated most often: ",
@@ -222,8 +251,8 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
     std::vector<BoundContact> contacts = at_bounds(o.space, o.search.best.candidate);
     if (contacts.empty() || (stop && stop->load())) break;
     Evaluation probe = o.search.best;
-    if (!probe_bounds(ev, o.space, o.search.best, contacts, settings.expand_factor, true, o.widened,
-                      &probe))
+    if (!probe_bounds(ev, *pool, o.space, o.search.best, contacts, settings.expand_factor, true,
+                      o.widened, &probe))
       break;
     o.search.evaluations += static_cast<long>(contacts.size());
     if (probe.better_than(o.search.best)) o.search.best = probe;
@@ -231,7 +260,8 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
     rs.max_evals = std::max<long>(20, settings.max_evals / 4);
     rs.max_time_s = std::max(1.0, settings.max_time_s - elapsed());
     const Evaluator rev(plants, req.trajectory, rs);
-    const SearchResult r = run_refinement(rev, o.space, o.search.best.candidate, stop, progress);
+    const SearchResult r =
+        run_refinement(rev, o.space, o.search.best.candidate, stop, progress, pool);
     o.search.evaluations += r.evaluations;
     o.search.feasible_evaluations += r.feasible_evaluations;
     o.search.seconds += r.seconds;
@@ -241,7 +271,8 @@ TuneOutcome run_tune(const TuneRequest& req, const std::atomic<bool>* stop,
   if (!o.at_bounds.empty()) {
     std::vector<std::string> none;
     ParameterSpace probe_space = o.space;
-    probe_bounds(ev, probe_space, o.search.best, o.at_bounds, settings.expand_factor, false, none);
+    probe_bounds(ev, *pool, probe_space, o.search.best, o.at_bounds, settings.expand_factor, false,
+                 none);
   }
   const TuneCandidate& best = o.search.best.candidate;
   o.tuned_run = ev.run(best, &o.tuned_setup);

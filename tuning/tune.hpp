@@ -25,7 +25,15 @@ struct TuneRequest {
   TuneSettings settings;
   ParameterSpace space;
   std::vector<Stage> perturbed;  // robust option: perturbed copies of `stage`
+  // --robust-stages: more stages (machines of one product line) the tuned controller must
+  // suit, in the same worst case as the perturbed plants; each with the sample time of `stage`.
+  std::vector<Stage> stages;
 };
+
+// The plants one evaluation takes the worst case over: the nominal stage first, then the
+// perturbed copies (robust option), then the robust stages. Throws naming the option where the
+// robust option has no perturbed plants or a stage's sample time differs.
+std::vector<Stage> tune_plants(const TuneRequest& request);
 
 struct TuneOutcome {
   TuneSettings settings;  // as run: with the resolved control-effort bounds
@@ -85,8 +93,10 @@ TuneCandidate literal_candidate(const Stage& stage);
 
 // Throws pdilc::Error for bad settings, a time budget shorter than one evaluation, or when no
 // evaluated point is feasible (naming the constraint).
+// `pool`: where the search's evaluations run (null: the settings' threads of this process).
 TuneOutcome run_tune(const TuneRequest& request, const std::atomic<bool>* stop = nullptr,
-                     const std::function<void(const SearchStatus&)>& progress = {});
+                     const std::function<void(const SearchStatus&)>& progress = {},
+                     EvaluationPool* pool = nullptr);
 
 std::string format_tune_table(const TuneOutcome& o);
 // The report's first lines (tune_findings.cpp): the requirement, parameters on a bound and what

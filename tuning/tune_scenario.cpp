@@ -93,7 +93,7 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
                 "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
                 "max_time_s",    "threads",    "robust",           "robust_plants", "out",
                 "ends",          "index",      "require",          "max_transient", "expand_box",
-                "global_radius", "local"});
+                "global_radius", "local",      "robust_stages"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -141,6 +141,10 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
   text_key("axis_x", sc.axis_x);
   text_key("axis_y", sc.axis_y);
   text_key("out", sc.out);
+  if (t.has("robust_stages")) {
+    const std::string v = list("robust_stages");
+    if (take("robust_stages")) sc.robust_stages = v;
+  }
   if (t.has("controller")) {
     const std::string c = t.string_or("controller", "");
     at_key("controller", [&] {
@@ -281,6 +285,20 @@ TuneRequest make_tune_request(const TuneScenario& sc, const Stage& stage,
   for (const auto& a : sc.free) req.space.apply(a, "--free");
   for (const auto& a : sc.fix) req.space.apply(a, "--fix");
   req.space.check_free_parameters();
+  for (const std::string& file : split(sc.robust_stages)) {
+    require(!file.empty(), "--robust-stages '", sc.robust_stages,
+            "': expected stage files separated by commas, got an empty name");
+    Stage s;
+    try {
+      s = load_stage_file(file);
+    } catch (const Error& e) {
+      fail("--robust-stages: ", e.what());
+    }
+    require(s.ts_s == stage.ts_s, "--robust-stages: ", file, ": ts_s = ", s.ts_s,
+            " s, the tuned stage's is ", stage.ts_s,
+            " s: expected the same sample time for every stage (one trajectory, one controller)");
+    req.stages.push_back(s);
+  }
   if (req.settings.robust) {
     std::vector<double> num[2], den[2];
     read_stddev(sc.axis_x, num[0], den[0]);

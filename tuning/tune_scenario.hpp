@@ -25,7 +25,8 @@ struct TuneScenario {
   std::string require = "monotonic";                    // monotonic | rho
   std::string local = to_string(TuneSettings{}.local);  // slsqp | cobyla
   std::vector<std::string> free, fix;                   // "NAME=LO:HI[:log]", "NAME=VALUE"
-  TuneSettings settings;            // controller, architectures, leads: see above
+  std::string robust_stages;  // more stage files in the worst case, comma-separated (optional)
+  TuneSettings settings;      // controller, architectures, leads: see above
   std::string out = "report/tune";  // report directory
 
   // The settings with the controller, objective (at:J and mean:J set the iterations J),

@@ -10,6 +10,9 @@
 #include "interrupt.hpp"
 #include "pdilc/base/output_directory.hpp"
 #include "pdilc/tuning/tune_scenario.hpp"
+#ifdef PDILC_WITH_MPI
+#include "pdilc/mpi/mpi_tune.hpp"
+#endif
 #include "scenario_options.hpp"
 
 namespace pdilc::cli {
@@ -24,16 +27,47 @@ std::string option_of(const std::string& key) {
   return o;
 }
 
+struct Opts {
+  TuneScenario sc;
+  bool json = false, no_report = false;
+  std::string scenario_file;
+};
+
+// The report directory, the JSON or the text on stdout; the exit status.
+int present(const Opts& o, const TuneRequest& req, const TuneOutcome& out,
+            std::optional<OutputDirectory>& report, bool tty) {
+  if (tty) std::fprintf(stderr, "\n");
+  if (report) {
+    write_tune_report(req, out, report->staging());
+    report->commit();
+  }
+  if (o.json) {
+    std::cout << tune_to_json(out).dump(2) << "\n";
+  } else {
+    for (const std::string& line : tune_findings(out)) std::cout << "- " << line << "\n";
+    std::cout << "\n"
+              << format_tune_table(out) << "\n"
+              << out.search.best.candidate.describe() << "\n"
+              << out.certificate.summary() << "\n";
+    // CCILC: the rows above have the coupling removed; the joint iteration certifies it.
+    if (out.coupled)
+      std::cout << "the per-axis rows have the coupling removed (context only); "
+                << out.coupled->summary() << "\n";
+    std::cout << out.summary() << "\n";
+    if (!o.no_report) std::cout << "report and tuned config: " << o.sc.out << "/\n";
+  }
+  // The report is kept (it says why), but a point that diverges is not a result to deploy.
+  if (out.verification_diverged())
+    fail("tune: the tuned point's verification run diverged at trial ", out.diverged_at_trial(),
+         ": not certified; see the report's verification line");
+  return 0;
+}
+
 }  // namespace
 
 void add_tune_command(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "tune", "optimise PID and learning gains under convergence constraints (NLopt)");
-  struct Opts {
-    TuneScenario sc;
-    bool json = false, no_report = false;
-    std::string scenario_file;
-  };
   auto o = std::make_shared<Opts>();
   TuneScenario& sc = o->sc;
   TuneSettings& s = sc.settings;
@@ -120,6 +154,9 @@ void add_tune_command(CLI::App& app) {
       "--robust", s.robust,
       "optimise the worst case over plants perturbed within the identified standard deviations");
   sub->add_option("--robust-plants", s.robust_plants, "perturbed plants")->capture_default_str();
+  sub->add_option("--robust-stages", sc.robust_stages,
+                  "more stage files A.toml,B.toml,... (machines of one product line): one "
+                  "controller for the worst case over them and the tuned stage");
   sub->add_option("--out", sc.out, "report directory (report.md, figures, tuned.toml)")
       ->capture_default_str();
   sub->add_flag("--no-report", o->no_report, "no report directory");
@@ -129,15 +166,18 @@ void add_tune_command(CLI::App& app) {
                   "command line wins");
   on_run(sub, [o, sub]() {
     TuneScenario& sc = o->sc;
-    if (!o->scenario_file.empty())
-      apply_tune_scenario_file(o->scenario_file, sc, [sub](const std::string& key) {
-        return sub->count(option_of(key)) > 0;
-      });
-    // The report directory's staging directory first: a bad --out fails before the search.
+    // The request, and the report directory's staging directory first: a bad --out fails
+    // before the search.
     std::optional<OutputDirectory> report;
-    if (!o->no_report) report.emplace(sc.out);
-    const ScenarioOptions where{sc.stage, sc.trajectory, "exact", sc.axis_x, sc.axis_y};
-    const TuneRequest req = make_tune_request(sc, where.load_stage());
+    const auto prepare = [&](bool reports) {
+      if (!o->scenario_file.empty())
+        apply_tune_scenario_file(o->scenario_file, sc, [sub](const std::string& key) {
+          return sub->count(option_of(key)) > 0;
+        });
+      if (reports && !o->no_report) report.emplace(sc.out);
+      const ScenarioOptions where{sc.stage, sc.trajectory, "exact", sc.axis_x, sc.axis_y};
+      return make_tune_request(sc, where.load_stage());
+    };
     // Ctrl-C ends the search early with the best point so far (a second one quits).
     const StopRequest stop;
     const bool tty = ::isatty(STDERR_FILENO);
@@ -148,32 +188,25 @@ void add_tune_command(CLI::App& app) {
                    st.evaluations, st.elapsed_s, st.budget_s);
       std::fflush(stderr);
     };
+#ifdef PDILC_WITH_MPI
+    // Under mpirun: the evaluations on every rank, the report from rank 0 alone.
+    if (launched_by_mpirun()) {
+      const MpiSession session;
+      TuneRequest req;
+      const RankedTune ranked = run_tune_on_ranks(
+          session,
+          [&] {
+            req = prepare(session.rank() == 0);
+            return req;
+          },
+          &stop.flag(), progress);
+      if (session.rank() != 0) return ranked.status;
+      return present(*o, req, *ranked.outcome, report, tty);
+    }
+#endif
+    const TuneRequest req = prepare(true);
     const TuneOutcome out = run_tune(req, &stop.flag(), progress);
-    if (tty) std::fprintf(stderr, "\n");
-    if (report) {
-      write_tune_report(req, out, report->staging());
-      report->commit();
-    }
-    if (o->json) {
-      std::cout << tune_to_json(out).dump(2) << "\n";
-    } else {
-      for (const std::string& line : tune_findings(out)) std::cout << "- " << line << "\n";
-      std::cout << "\n"
-                << format_tune_table(out) << "\n"
-                << out.search.best.candidate.describe() << "\n"
-                << out.certificate.summary() << "\n";
-      // CCILC: the rows above have the coupling removed; the joint iteration certifies it.
-      if (out.coupled)
-        std::cout << "the per-axis rows have the coupling removed (context only); "
-                  << out.coupled->summary() << "\n";
-      std::cout << out.summary() << "\n";
-      if (!o->no_report) std::cout << "report and tuned config: " << sc.out << "/\n";
-    }
-    // The report is kept (it says why), but a point that diverges is not a result to deploy.
-    if (out.verification_diverged())
-      fail("tune: the tuned point's verification run diverged at trial ", out.diverged_at_trial(),
-           ": not certified; see the report's verification line");
-    return 0;
+    return present(*o, req, out, report, tty);
   });
 }
 

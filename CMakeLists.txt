@@ -147,10 +147,8 @@ if(PDILC_BUILD_TESTS)
   add_library(pdilc_catch_main STATIC tests/catch_main.cpp)
   target_link_libraries(pdilc_catch_main PUBLIC Catch2::Catch2)
   file(GLOB_RECURSE PDILC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp)
-  # The MPI component's tests (tests/mpi) exist only where it is built.
-  if(NOT PDILC_WITH_MPI)
-    list(FILTER PDILC_TEST_SOURCES EXCLUDE REGEX "/tests/mpi/")
-  endif()
+  # The MPI component's tests (tests/mpi) are their own executable, built where it is.
+  list(FILTER PDILC_TEST_SOURCES EXCLUDE REGEX "/tests/mpi/")
   add_executable(pdilc_tests ${PDILC_TEST_SOURCES})
   target_compile_options(pdilc_tests PRIVATE -Wall -Wextra)
   target_include_directories(pdilc_tests PRIVATE ${CMAKE_SOURCE_DIR})
@@ -160,11 +158,19 @@ if(PDILC_BUILD_TESTS)
     PDILC_CLI_PATH="$<TARGET_FILE:pdilc>" PDILC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     PDILC_PROJECT_VERSION="${PROJECT_VERSION}" PDILC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(pdilc_tests pdilc)
-  if(PDILC_WITH_MPI)
-    target_link_libraries(pdilc_tests PRIVATE pdilc::mpi)
-    target_compile_definitions(pdilc_tests PRIVATE PDILC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-  endif()
   catch_discover_tests(pdilc_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  if(PDILC_WITH_MPI)
+    file(GLOB PDILC_MPI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/mpi/*_test.cpp)
+    add_executable(pdilc_mpi_tests ${PDILC_MPI_TEST_SOURCES})
+    target_compile_options(pdilc_mpi_tests PRIVATE -Wall -Wextra)
+    target_include_directories(pdilc_mpi_tests PRIVATE ${CMAKE_SOURCE_DIR})
+    target_link_libraries(pdilc_mpi_tests PRIVATE pdilc::pdilc pdilc::mpi pdilc_catch_main)
+    target_compile_definitions(pdilc_mpi_tests PRIVATE
+      PDILC_CLI_PATH="$<TARGET_FILE:pdilc>" PDILC_BINARY_DIR="${CMAKE_BINARY_DIR}"
+      PDILC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    add_dependencies(pdilc_mpi_tests pdilc)
+    catch_discover_tests(pdilc_mpi_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  endif()
 endif()
 
 # Examples are built with everything else; the tests run them.

@@ -49,7 +49,7 @@ RankedTune run_tune_on_ranks(const MpiSession& session,
     if (rank == failed && rank != 0)
       MPI_Send(error.data(), static_cast<int>(error.size()), MPI_CHAR, 0, kSetupError,
                MPI_COMM_WORLD);
-    if (rank != 0) return {std::nullopt, 1};
+    if (rank != 0) return {};
     if (failed == 0) fail(error);
     MPI_Status st;
     MPI_Probe(failed, kSetupError, MPI_COMM_WORLD, &st);
@@ -60,14 +60,14 @@ RankedTune run_tune_on_ranks(const MpiSession& session,
     fail("MPI rank ", failed, ": ", text);
   }
   if (differs >= 0) {
-    if (rank != 0) return {std::nullopt, 1};
+    if (rank != 0) return {};
     fail("MPI rank ", differs,
          " built another tune than rank 0 (another stage, trajectory or options): every rank "
          "must read the same files with the same options");
   }
   if (rank != 0) {
     serve_evaluations(session, req);
-    return {std::nullopt, 0};
+    return {};
   }
   MpiEvaluationPool pool(session, interrupt);
   RankedTune out;

@@ -200,7 +200,7 @@ void add_tune_command(CLI::App& app) {
             return req;
           },
           &stop.flag(), progress);
-      if (session.rank() != 0) return ranked.status;
+      if (session.rank() != 0) return 0;  // rank 0 reports, and its status is the job's
       return present(*o, req, *ranked.outcome, report, tty);
     }
 #endif

@@ -85,3 +85,15 @@ TEST_CASE("robust stages: another sample time or a missing file is one line",
   req.stages = {load_stage_file(dir + "/slow.toml")};
   CHECK_THROWS_WITH(tune_plants(req), Contains("--robust-stages: stage 'paper' has Ts = 0.002 s"));
 }
+
+TEST_CASE("robust stages: a scenario file's robust_stages is the option's list",
+          "[tune][robust-stages]") {
+  TuneScenario sc;
+  apply_tune_scenario("[tune]\nrobust_stages = [\"a.toml\", \"b.toml\"]\n", "s.toml", sc);
+  CHECK(sc.robust_stages == "a.toml,b.toml");
+  TuneScenario kept;
+  kept.robust_stages = "c.toml";  // given on the command line: it wins
+  apply_tune_scenario("[tune]\nrobust_stages = \"a.toml\"\n", "s.toml", kept,
+                      [](const std::string& key) { return key == "robust_stages"; });
+  CHECK(kept.robust_stages == "c.toml");
+}

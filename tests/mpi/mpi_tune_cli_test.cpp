@@ -15,12 +15,17 @@ using Catch::Contains;
 namespace {
 
 // mpirun with `ranks`: each entry the pdilc arguments of one rank (MPMD: rank r runs the r-th
-// command line). -q: mpirun's own banner about a non-zero exit status is not pdilc's output.
-test::CliResult mpirun(const std::vector<std::string>& ranks) {
+// command line), or of the program `programs[r]` where one is given. -q: mpirun's own banner
+// about a non-zero exit status is not pdilc's output.
+test::CliResult mpirun(const std::vector<std::string>& ranks,
+                       const std::vector<std::string>& programs = {}) {
   std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " PDILC_MPIEXEC
                     " -q --oversubscribe";
-  for (std::size_t r = 0; r < ranks.size(); ++r)
-    cmd += std::string(r ? " :" : "") + " -np 1 " PDILC_CLI_PATH " " + ranks[r];
+  for (std::size_t r = 0; r < ranks.size(); ++r) {
+    const bool other = r < programs.size() && !programs[r].empty();
+    cmd += std::string(r ? " :" : "") + " -np 1 " + (other ? programs[r] : PDILC_CLI_PATH) + " " +
+           ranks[r];
+  }
   static int counter = 0;
   const std::string base = std::string(PDILC_BINARY_DIR) + "/mpi_test_" +
                            std::to_string(::getpid()) + "_" + std::to_string(counter++);
@@ -95,4 +100,19 @@ TEST_CASE("mpirun tune: a rank that cannot run ends the run with one line",
   CHECK(all_bad.status == 1);
   CHECK(all_bad.err ==
         "pdilc: --robust-stages: " + dir + "/none.toml: cannot open file (does it exist?)\n");
+}
+
+TEST_CASE("mpirun tune: a rank killed during the search ends the run, nothing written",
+          "[mpi][cli][tune]") {
+  const std::string dir = test::scratch_dir("mpi_tune_killed");
+  // Rank 1 is killed (SIGKILL) 2 s into a search that takes longer: mpirun ends the job, with
+  // the killed rank's status; rank 0's report is never committed, and nothing waits forever.
+  const std::string big =
+      "tune --controller tdilc --leads 1 --architectures parallel "
+      "--max-evals 400 --max-time 1000 --seed 3 --out '" +
+      dir + "/r'";
+  const auto r = mpirun({big, "-s KILL 2 " PDILC_CLI_PATH " " + big}, {"", "timeout"});
+  CHECK(r.status == 128 + 9);
+  CHECK(r.out.empty());
+  CHECK(!std::filesystem::exists(dir + "/r/tuned.toml"));
 }

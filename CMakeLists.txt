@@ -54,7 +54,9 @@ pdilc_layer(compare        compare            PUBLIC pdilc::tuning)
 if(PDILC_WITH_MPI)
   pdilc_layer(mpi          mpi                PUBLIC pdilc::tuning PRIVATE MPI::MPI_C)
   pdilc_use_pch(pdilc_mpi)
-  set(PDILC_FIND_MPI "find_dependency(MPI COMPONENTS C)")
+  # Quiet and optional in the installed configuration: only a consumer of pdilc::mpi needs MPI
+  # (its C library: FindMPI's C component needs a project with the C language enabled).
+  set(PDILC_FIND_MPI "find_package(MPI QUIET COMPONENTS C)")
 endif()
 # The layers that link Eigen compile with the shared precompiled header
 # (cmake/PdilcPrecompiledHeaders.cmake).

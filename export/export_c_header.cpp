@@ -27,7 +27,8 @@ void write_array(std::ostringstream& os, const std::string& symbol, const std::s
 // PDILC's hybrid table and its lookup (PositionTable, position_grid.hpp), in C. Everything the
 // lookup compares is in µm, as pdilc has it: a position p [unit] is multiplied by UM_PER_UNIT
 // first, so that with the same position the C code takes pdilc's branches bit for bit.
-std::string pdilc_table_block(const ExportedController& c, const std::string& name) {
+std::string pdilc_table_block(const ExportedController& c, const std::string& name,
+                              bool tables_as_data) {
   const std::string N = upper_case(name);
   const std::string P = N + "_FF_";
   const std::string u = c.position_unit();
@@ -76,8 +77,10 @@ std::string pdilc_table_block(const ExportedController& c, const std::string& na
      << "\n\n";
   if (samples)
     write_array(os, name + "_ff_nodes_um", P + "NODES", c.grid_um.positions, "grid nodes");
-  for (const ExportedAxis& a : c.axis)
-    write_array(os, name + "_ff_" + a.name, P + "ENTRIES", a.feedforward, "feedforward." + a.name);
+  if (!tables_as_data)
+    for (const ExportedAxis& a : c.axis)
+      write_array(os, name + "_ff_" + a.name, P + "ENTRIES", a.feedforward,
+                  "feedforward." + a.name);
   os << "\n/* Node cell of master position p [" << u
      << "]: pdilc's PositionGrid::cell on the um grid, the last node <= p\n"
      << " * clamped to [0, NODES-1]. */\n"
@@ -176,6 +179,7 @@ std::string pdilc_table_block(const ExportedController& c, const std::string& na
   else
     os << "  (void)x; /* no rest after */\n";
   os << "}\n";
+  if (tables_as_data) return os.str();
   for (const ExportedAxis& a : c.axis)
     os << "\n/* Learned feedforward of axis " << a.name << " [" << c.feedforward_unit()
        << "] in the trial's current sample, p [" << u << "] = the\n * " << c.lookup_position_text(a)
@@ -189,24 +193,27 @@ std::string pdilc_table_block(const ExportedController& c, const std::string& na
 
 }  // namespace
 
-std::string c_feedforward_block(const ExportedController& c, const std::string& name) {
+std::string c_feedforward_block(const ExportedController& c, const std::string& name,
+                                bool tables_as_data) {
   const std::string N = upper_case(name);
   const std::string u = c.position_unit();
   std::ostringstream os;
   os << "/* Learned feedforward tables [" << c.feedforward_unit() << "]. */\n";
   if (c.position_indexed()) {
-    os << pdilc_table_block(c, name);
+    os << pdilc_table_block(c, name, tables_as_data);
   } else {
     os << "#define " << N << "_FF_SAMPLES " << c.table_size << "\n\n";
-    for (const ExportedAxis& a : c.axis)
-      write_array(os, name + "_ff_" + a.name, N + "_FF_SAMPLES", a.feedforward,
-                  "feedforward." + a.name);
+    if (!tables_as_data)
+      for (const ExportedAxis& a : c.axis)
+        write_array(os, name + "_ff_" + a.name, N + "_FF_SAMPLES", a.feedforward,
+                    "feedforward." + a.name);
     os << "\n/* Table index of sample k (t = k Ts): clamped to [0, SAMPLES-1]. */\n"
        << "static inline size_t " << name << "_ff_index(long k) {\n"
        << "  if (k <= 0) return 0;\n"
        << "  if (k >= (long)" << N << "_FF_SAMPLES) return " << N << "_FF_SAMPLES - 1;\n"
        << "  return (size_t)k;\n"
        << "}\n";
+    if (tables_as_data) return os.str();
     for (const ExportedAxis& a : c.axis)
       os << "\n/* Learned feedforward of axis " << a.name << " [" << c.feedforward_unit()
          << "] at sample k. */\n"

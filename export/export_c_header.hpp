@@ -18,8 +18,12 @@ namespace pdilc {
 std::string c_header(const ExportedController& c, const std::string& name);
 // The part of the header that holds the learned tables and their lookup functions (the table-size
 // and grid macros, the arrays, NAME_ff_cell / NAME_ff_index and the _at functions), for code that
-// embeds the tables itself (the HAL component pdilc_ff.comp). It uses NAME_UM_PER_UNIT (PDILC)
-// and floor(); the embedding code defines the one and includes what declares the other.
-std::string c_feedforward_block(const ExportedController& c, const std::string& name);
+// embeds the tables itself. It uses NAME_UM_PER_UNIT (PDILC) and floor(); the embedding code
+// defines the one and includes what declares the other. With `tables_as_data` the tables are not
+// in it (no arrays, no _at functions): the code passes its own to NAME_ff_value (PDILC) or indexes
+// them with NAME_ff_index (TDILC), as the HAL component pdilc_ff.comp does with the tables it
+// loads at run time.
+std::string c_feedforward_block(const ExportedController& c, const std::string& name,
+                                bool tables_as_data = false);
 
 }  // namespace pdilc

@@ -18,8 +18,10 @@
 #include "pdilc/export/export_json.hpp"
 #include "pdilc/export/export_linuxcnc.hpp"
 #include "pdilc/export/linuxcnc_components.hpp"
+#include "pdilc/export/linuxcnc_loader.hpp"
 #include "pdilc/export/linuxcnc_names.hpp"
 #include "pdilc/export/linuxcnc_sim.hpp"
+#include "pdilc/export/linuxcnc_table.hpp"
 #include "pdilc/export/tuned_trial.hpp"
 #include "pdilc/sim/axis_simulator.hpp"
 
@@ -167,6 +169,13 @@ std::vector<ExportedFile> render_export(const TunedConfig& config, const std::st
     files.push_back({std::string(linuxcnc::kFfComponent) + ".comp",
                      "HAL component source: the learned feedforward (halcompile --install)",
                      linuxcnc_ff_comp(c, n)});
+    files.push_back({linuxcnc::table_file(n),
+                     "table file: the learned feedforward, loaded into pdilc_ff by pdilc_ff_load",
+                     linuxcnc_table_file(c)});
+    files.push_back({std::string(linuxcnc::kLoader) + ".c",
+                     "userspace HAL component source: the table loader (halcompile --install "
+                     "--userspace)",
+                     linuxcnc_loader_source(c)});
     const Stage plant = o.true_stage ? with_true_plants(config, *o.true_stage).stage : config.stage;
     for (auto& f : linuxcnc_check_files(plant, c, n, tr, tr_error, notes))
       files.push_back(std::move(f));

@@ -53,4 +53,10 @@ std::string comment_block(const std::vector<std::string>& lines, const std::stri
   return out;
 }
 
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+    s.replace(p, from.size(), to);
+  return s;
+}
+
 }  // namespace pdilc

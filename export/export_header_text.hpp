@@ -16,5 +16,7 @@ std::vector<std::string> export_preamble(const ExportedController& c, const std:
 std::string ascii_comment_text(const std::string& s);
 // Prefixes each line with `prefix` ("# ", " * ", ...) and ends each with '\n'.
 std::string comment_block(const std::vector<std::string>& lines, const std::string& prefix);
+// `s` with every `from` replaced by `to` (the @PLACEHOLDER@s of the exported scripts).
+std::string replace_all(std::string s, const std::string& from, const std::string& to);
 
 }  // namespace pdilc

@@ -89,6 +89,21 @@ std::string linuxcnc_ini(const ExportedController& c, const std::string& name) {
       os << "# The model has an input delay of " << a.delay_samples
          << " servo period(s) between the pid output and the plant.\n";
   }
+  os << "\n[PDILC]\n"
+     << "# The learned feedforward's table file: " << name << ".hal's " << linuxcnc::kLoader
+     << " line loads it into\n"
+     << "# " << linuxcnc::ff_instance(name)
+     << " (played from the next trial start); load a new one the same way after each trial.\n"
+     << "TABLE = " << linuxcnc::table_file(name) << "\n";
+  if (c.position_indexed()) {
+    const std::string m = Stage::axis_name(c.master);
+    os << "# Where the trajectory runs on this machine [" << u << "]: the master " << m
+       << "'s machine position minus\n"
+       << "# its position in the tuned trajectory (which starts at " << m << " = "
+       << exact_number(c.master_start, "master start") << " " << u << "), i.e. the work offset\n"
+       << "# of the part program. The table is looked up at master position - MASTER_OFFSET.\n"
+       << "MASTER_OFFSET = 0.0\n";
+  }
   return os.str();
 }
 
@@ -104,9 +119,8 @@ void validate_for_linuxcnc(const ExportedController& c, const std::string& sourc
   require(c.table_size <= linuxcnc::kMaxComponentTable, source, ": feedforward: ", c.table_size,
           " entries per axis: ", linuxcnc::kFfComponent, ".comp holds at most ",
           linuxcnc::kMaxComponentTable,
-          " (its tables are constant data of a real-time module, locked in RAM; a million entries "
-          "per axis already take halcompile about 25 s and 0.5 GB): use a coarser grid step or a "
-          "shorter trajectory");
+          " (two tables per axis in HAL's shared memory, which LinuxCNC 2.9 sizes at 1 MiB for "
+          "the whole machine): use a coarser grid step or a shorter trajectory");
 }
 
 std::string linuxcnc_hal(const ExportedController& c, const std::string& name) {
@@ -137,7 +151,8 @@ std::string linuxcnc_hal(const ExportedController& c, const std::string& name) {
   head.push_back(std::string("Needs the component ") + kFfComponent + " (" + kFfComponent +
                  ".comp beside this file), installed once with");
   head.push_back(std::string("  halcompile --install ") + kFfComponent +
-                 ".comp   (package linuxcnc-uspace-dev; root or sudo).");
+                 ".comp   (package linuxcnc-uspace-dev; root or sudo), and its table loader with");
+  head.push_back(std::string("  halcompile --install --userspace ") + kLoader + ".c");
   std::ostringstream os;
   os << comment_block(head, "# ") << "\n";
   os << "loadrt pid num_chan=2\n"
@@ -255,6 +270,20 @@ std::string linuxcnc_hal(const ExportedController& c, const std::string& name) {
        << "\n# rises (its pin " << ff << ".sample shows the sample played).\n";
   }
   os << "net " << enable << " => " << ff << ".enable\n";
+  if (c.position_indexed())
+    os << "# The lookup is relative to the trajectory: position - master-offset ([PDILC]"
+          "MASTER_OFFSET,\n# the work offset of the master), read at each trial's start.\n"
+       << "setp " << ff << ".master-offset [PDILC]MASTER_OFFSET\n";
+  os << "\n# The tables are data: " << ff << " plays zeros until " << kLoader
+     << " loads a table file, and a loaded\n"
+     << "# table becomes the played one at the next trial start (" << ff
+     << ".table-pending, .tables-swapped).\n"
+     << "# The loader needs the servo thread running: put this line in a HAL file that runs "
+        "after the\n"
+     << "# threads start (POSTGUI_HALFILE), or run it with halcmd while the machine is idle; "
+        "again after\n"
+     << "# each pdilc learn (pdilc export NEXT writes the next " << table_file(name) << "):\n"
+     << "#   loadusr -w " << kLoader << " " << ff << " [PDILC]TABLE\n";
   return os.str();
 }
 

@@ -4,13 +4,14 @@
 // in place of the machine.
 //  - reference.stream: the trajectory's reference r_x r_y [unit], one line per servo period
 //    (halstreamer's format), played by LinuxCNC's streamer as the motion controller would;
-//  - trial.hal: servo-thread at Ts, pdilc_plant.read, the streamer, the exported NAME.hal as it
-//    is (pdilc_ff, pid, sum2 in its order), pdilc_plant.write, and sampler recording positions
-//    and plant inputs every period (times 2^100, exactly, so that halsampler's %f loses nothing);
-//  - record.sh: halsampler reading exactly one trial (N periods) into hal_record.txt;
-//  - run.sh: halcompiles both components into sim/build, installs them into LinuxCNC's module
-//    directory for the session (the only place loadrt finds them; any earlier copy is put
-//    back afterwards), runs trial.hal in halrun and always stops HAL (halrun -U).
+//  - session.hal: servo-thread at Ts, pdilc_plant.read (which also sequences the trials), the
+//    streamer and a command gate per axis (0 between trials), the exported NAME.hal as it is
+//    (pdilc_ff, pid, sum2 in its order), pdilc_plant.write, and sampler recording positions and
+//    plant inputs in every period of a trial (times 2^100, exactly, so that halsampler's %f
+//    loses nothing); then `start`: the session rests until a trial starts;
+//  - trial.hal: the session and one trial (trial.sh) of the exported table NAME.table;
+//  - learn.hal: the session and K learning trials (learn_trials.sh);
+//  - the scripts run.sh, trial.sh, learn_trials.sh, learn.sh (linuxcnc_sim_scripts.hpp).
 #include <string>
 
 #include "pdilc/export/export_files.hpp"

@@ -7,8 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "pdilc/base/atomic_file.hpp"
 #include "pdilc/base/error.hpp"
 #include "pdilc/base/text_format.hpp"
+#include "pdilc/export/export_linuxcnc.hpp"
+#include "pdilc/export/linuxcnc_table.hpp"
 #include "pdilc/export/machine_learning.hpp"
 #include "pdilc/export/machine_units.hpp"
 #include "pdilc/export/tuned_trial.hpp"
@@ -22,7 +25,7 @@ namespace {
 constexpr int kRefused = 5;
 
 struct LearnArgs {
-  std::string config, trial, out, log, plot;
+  std::string config, trial, out, log, plot, table;
   std::string machine_units = "mm";
   LearnOptions options;
   bool reset = false;
@@ -47,6 +50,22 @@ int show_log(const LearnArgs& a) {
   return 0;
 }
 
+// NEXT's tables as pdilc_ff's table file (--table), in --machine-units, rendered before anything
+// is written so that a config LinuxCNC cannot take leaves neither file behind.
+std::string table_text(const LearnArgs& a, const TunedConfig& next) {
+  if (a.table.empty()) return {};
+  const ExportedController x =
+      make_exported_controller(next, parse_machine_units(a.machine_units), a.out);
+  validate_for_linuxcnc(x, a.out);
+  return linuxcnc_table_file(x);
+}
+
+void write_next(const LearnArgs& a, const TunedConfig& next) {
+  const std::string table = table_text(a, next);
+  write_tuned_config(a.out, next);
+  if (!a.table.empty()) write_file_atomic(a.table, table);
+}
+
 int run_learn(const LearnArgs& a) {
   if (!a.log.empty()) return show_log(a);
   require(!a.config.empty(), "learn: expected a tuned config (or --log LOG)");
@@ -57,7 +76,7 @@ int run_learn(const LearnArgs& a) {
     require(a.trial.empty(),
             "--reset: expected without --trial (it starts again from zero tables)");
     const TunedConfig next = reset_tables(c);
-    write_tuned_config(a.out, next);
+    write_next(a, next);
     if (a.json) {
       std::cout
           << nlohmann::json{{"reset", true}, {"predicted_rms_contour_um", next.rms_contour}}.dump(2)
@@ -81,7 +100,7 @@ int run_learn(const LearnArgs& a) {
   const std::string log_path = learning_log_path(a.out);
   const std::vector<LearningLogRow> log = read_learning_log(log_path);
   const LearnOutcome o = learn_from_trial(c, m, log, a.options);
-  if (o.accepted) write_tuned_config(a.out, o.next);
+  if (o.accepted) write_next(a, o.next);
   append_learning_log(log_path, o.row);
   if (a.json) {
     nlohmann::json j = o.to_json();
@@ -142,6 +161,9 @@ void add_learn_command(CLI::App& app) {
                   "largest deviation [um] of a record's x_ref, y_ref from the config's "
                   "trajectory (default: 1e-6 of the travel, at least 1 nm)");
   sub->add_flag("--reset", args->reset, "write NEXT with zero tables (feedback only)");
+  sub->add_option("--table", args->table,
+                  "also write NEXT's tables as the LinuxCNC table file of pdilc_ff (in "
+                  "--machine-units), for pdilc_ff_load");
   sub->add_flag("--json", args->json, "print a JSON document on stdout");
   sub->add_option("--log", args->log, "print the learning curve of this learning log and plot it");
   sub->add_option("--plot", args->plot,

@@ -6,6 +6,7 @@
 
 #include "pdilc/base/atomic_file.hpp"
 #include "pdilc/export/learning_log.hpp"
+#include "pdilc/export/linuxcnc_table.hpp"
 #include "pdilc/export/tuned_trial.hpp"
 #include "tests/cli_runner.hpp"
 #include "tests/export/export_test_support.hpp"
@@ -137,4 +138,41 @@ TEST_CASE("pdilc learn: bad input is one line, exit 1, and nothing written", "[l
   REQUIRE(reset.status == 0);
   CHECK(load_tuned_config(dir + "/zero.toml").feedforward[0] ==
         std::vector<double>(c.feedforward[0].size(), 0.0));
+}
+
+TEST_CASE("pdilc learn --table writes NEXT's tables as pdilc_ff's table file, only with NEXT",
+          "[learn][cli]") {
+  const std::string dir = test::export_scratch("learn_cli_table");
+  write_config_and_trial(dir, "trial1.csv");
+  const auto r =
+      test::run_cli("learn " + test::q(dir + "/tuned.toml") + " --trial " +
+                    test::q(dir + "/trial1.csv") + " --out " + test::q(dir + "/next.toml") +
+                    " --table " + test::q(dir + "/next.table") + " --machine-units inch");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  // The very file the export of NEXT writes (the same renderer, the same units), so that the
+  // component exported from CONFIG takes it: NEXT's layout is CONFIG's.
+  const TunedConfig next = load_tuned_config(dir + "/next.toml");
+  const ExportedController x =
+      make_exported_controller(next, MachineUnits::inch, dir + "/next.toml");
+  CHECK(read_file(dir + "/next.table") == linuxcnc_table_file(x));
+  CHECK(linuxcnc_table_layout(x) ==
+        linuxcnc_table_layout(make_exported_controller(load_tuned_config(dir + "/tuned.toml"),
+                                                       MachineUnits::inch, "tuned.toml")));
+  // --reset writes zero tables.
+  REQUIRE(test::run_cli("learn " + test::q(dir + "/tuned.toml") + " --reset --out " +
+                        test::q(dir + "/zero.toml") + " --table " + test::q(dir + "/zero.table"))
+              .status == 0);
+  CHECK(read_file(dir + "/zero.table").find("\n0 0\n") != std::string::npos);
+  // LinuxCNC takes no um: neither file is written, one line says why.
+  const auto um =
+      test::run_cli("learn " + test::q(dir + "/tuned.toml") + " --trial " +
+                    test::q(dir + "/trial1.csv") + " --out " + test::q(dir + "/um.toml") +
+                    " --table " + test::q(dir + "/um.table") + " --machine-units um");
+  CHECK(um.status == 1);
+  CHECK(lines_of(um.err) == 1);
+  CHECK_THAT(um.err, Catch::Matchers::Contains(
+                         "pdilc: --machine-units um: LinuxCNC works in machine units mm or inch"));
+  CHECK_FALSE(fs::exists(dir + "/um.toml"));
+  CHECK_FALSE(fs::exists(dir + "/um.table"));
 }

@@ -224,14 +224,14 @@ TEST_CASE("export refuses what LinuxCNC cannot run, in one line each", "[export]
   }
   SECTION("a table too long for a HAL component") {
     TunedConfig c = test::learned_config(ControllerKind::tdilc, Architecture::parallel);
-    for (auto& t : c.feedforward) t.resize(1000001, 0.25);
+    for (auto& t : c.feedforward) t.resize(16385, 0.25);
     ExportOptions o = options(dir + "/out");
     o.formats = {ExportFormat::linuxcnc};
     REQUIRE_THROWS_WITH(
         render_export(c, "long.toml", o),
-        Contains("long.toml: feedforward: 1000001 entries per axis: pdilc_ff.comp holds at most "
-                 "1000000 (its tables are constant data of a real-time module, locked in RAM; a "
-                 "million entries per axis already take halcompile about 25 s and 0.5 GB)"));
+        Contains("long.toml: feedforward: 16385 entries per axis: pdilc_ff.comp holds at most "
+                 "16384 (two tables per axis in HAL's shared memory, which LinuxCNC 2.9 sizes at "
+                 "1 MiB for the whole machine): use a coarser grid step or a shorter trajectory"));
     // The other formats have no such limit.
     o.formats = {ExportFormat::csv};
     CHECK(render_export(c, "long.toml", o).size() == 2);

@@ -31,10 +31,15 @@ TEST_CASE("pdilc export writes every format with units and sample time in each f
                                     n + ".ini",
                                     n + ".hal",
                                     "pdilc_ff.comp",
+                                    n + ".table",
+                                    "pdilc_ff_load.c",
                                     "sim/pdilc_plant.comp",
                                     "sim/reference.stream",
+                                    "sim/session.hal",
                                     "sim/trial.hal",
-                                    "sim/record.sh",
+                                    "sim/learn.hal",
+                                    "sim/trial.sh",
+                                    "sim/learn_trials.sh",
                                     "sim/run.sh",
                                     "sim/learn.sh",
                                     n + ".h",
@@ -77,7 +82,7 @@ TEST_CASE("pdilc export is deterministic: the same config gives the same bytes",
               .status == 0);
   const auto fa = files_in(dir + "/a");
   REQUIRE(fa == files_in(dir + "/b"));
-  REQUIRE(fa.size() == 14);  // 13 files and the folder sim/
+  REQUIRE(fa.size() == 19);  // 18 files and the folder sim/
 
   for (const auto& f : fa) {
     INFO(f);

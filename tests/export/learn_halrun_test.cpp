@@ -70,6 +70,11 @@ TEST_CASE("learning in LinuxCNC's HAL on a true plant equals the simulation tria
     REQUIRE(rc == 0);
   }
   CHECK(test::live_rtapi_processes() == 0);
+  // One HAL session ran all K trials: its own counters (reset by every new session) count K
+  // trials and K tables swapped in, and the components were compiled once.
+  CHECK(read_file(out + "/sim/learn/session.txt") ==
+        "trials " + std::to_string(K) + " tables-swapped " + std::to_string(K) + "\n");
+  CHECK_THAT(read_file(dir + "/learn.log"), Catch::Matchers::Contains("trials in one HAL session"));
   const auto log = read_learning_log(out + "/sim/learn/learning_log.csv");
   REQUIRE(log.size() == static_cast<std::size_t>(K));
   // The simulator: the config's controller on the true plant, from zero tables.

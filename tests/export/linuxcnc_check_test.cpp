@@ -170,8 +170,9 @@ TEST_CASE("the demo's tuned PDILC controller in LinuxCNC's HAL is pdilc's, sampl
   const std::string dir = test::export_scratch("hal_check_demo");
   const TunedConfig& c = test::demo_tuned_config();
   export_linuxcnc(c, dir, "demo");
-  for (const char* f : {"pdilc_ff.comp", "sim/pdilc_plant.comp", "sim/trial.hal", "sim/run.sh",
-                        "sim/record.sh", "sim/reference.stream"})
+  for (const char* f :
+       {"pdilc_ff.comp", "demo.table", "pdilc_ff_load.c", "sim/pdilc_plant.comp", "sim/session.hal",
+        "sim/trial.hal", "sim/trial.sh", "sim/run.sh", "sim/reference.stream"})
     CHECK(fs::exists(dir + "/" + f));
   const auto before = installed_components(dir);
   LinuxcncCheck chk;
@@ -234,8 +235,10 @@ TEST_CASE("a stage the exact simulation cannot represent gets no check, and the 
   o.name = "t";
   std::vector<std::string> notes;
   const auto files = render_export(c, "t.toml", o, &notes);
-  REQUIRE(files.size() == 3);  // t.ini, t.hal, pdilc_ff.comp
+  REQUIRE(files.size() == 5);  // t.ini, t.hal, pdilc_ff.comp, t.table, pdilc_ff_load.c
   CHECK(files[2].file_name == "pdilc_ff.comp");
+  CHECK(files[3].file_name == "t.table");
+  CHECK(files[4].file_name == "pdilc_ff_load.c");
   REQUIRE(notes.size() == 1);
   CHECK_THAT(notes[0], Contains("sim/ (the closed-loop check) not written: axis y has actuator "
                                 "saturation or friction"));
@@ -247,7 +250,7 @@ TEST_CASE("a stage the exact simulation cannot represent gets no check, and the 
   c.stage.y.u_limit.reset();
   c.trajectory = o.out_dir + "/moved_away.csv";
   notes.clear();
-  CHECK(render_export(c, "t.toml", o, &notes).size() == 3);
+  CHECK(render_export(c, "t.toml", o, &notes).size() == 5);
   REQUIRE(notes.size() == 1);
   CHECK_THAT(notes[0], Contains("not written: the trajectory the config was tuned on cannot be "
                                 "rebuilt: ") &&

@@ -33,8 +33,9 @@ struct LearnArgs {
 };
 
 int show_log(const LearnArgs& a) {
-  require(a.config.empty() && a.trial.empty() && a.out.empty() && !a.reset,
-          "--log: expected alone (with --plot), not with a config, --trial, --out or --reset");
+  require(a.config.empty() && a.trial.empty() && a.out.empty() && a.table.empty() && !a.reset,
+          "--log: expected alone (with --plot), not with a config, --trial, --out, --table or "
+          "--reset");
   require(std::filesystem::exists(a.log), a.log, ": no such learning log");
   const std::vector<LearningLogRow> log = read_learning_log(a.log);
   require(!log.empty(), a.log, ": no trials: expected at least one row");

@@ -140,7 +140,7 @@ TEST_CASE("pdilc learn: bad input is one line, exit 1, and nothing written", "[l
         std::vector<double>(c.feedforward[0].size(), 0.0));
 }
 
-TEST_CASE("pdilc learn --table writes NEXT's tables as pdilc_ff's table file, only with NEXT",
+TEST_CASE("pdilc learn --table writes NEXT's tables as pdilc_ff's table file only with NEXT",
           "[learn][cli]") {
   const std::string dir = test::export_scratch("learn_cli_table");
   write_config_and_trial(dir, "trial1.csv");
@@ -175,4 +175,12 @@ TEST_CASE("pdilc learn --table writes NEXT's tables as pdilc_ff's table file, on
                          "pdilc: --machine-units um: LinuxCNC works in machine units mm or inch"));
   CHECK_FALSE(fs::exists(dir + "/um.toml"));
   CHECK_FALSE(fs::exists(dir + "/um.table"));
+  // --table belongs to an update, not to --log.
+  const auto log = test::run_cli("learn --log " + test::q(dir + "/learning_log.csv") + " --table " +
+                                 test::q(dir + "/log.table"));
+  CHECK(log.status == 1);
+  CHECK(log.err ==
+        "pdilc: --log: expected alone (with --plot), not with a config, --trial, --out, --table "
+        "or --reset\n");
+  CHECK_FALSE(fs::exists(dir + "/log.table"));
 }

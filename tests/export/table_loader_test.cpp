@@ -98,7 +98,7 @@ std::map<std::string, std::string> run_steps(const std::string& dir, const Expor
 
 }  // namespace
 
-TEST_CASE("the table file holds both tables exactly, with the layout of the component",
+TEST_CASE("the table file holds both tables exactly with the layout of the component",
           "[export][linuxcnc][table]") {
   const TunedConfig& c = test::learned_config(ControllerKind::pdilc, Architecture::parallel);
   const ExportedController x = make_exported_controller(c, MachineUnits::mm, "t.toml");
@@ -132,7 +132,7 @@ TEST_CASE("the table file holds both tables exactly, with the layout of the comp
         linuxcnc_table_layout(x));
 }
 
-TEST_CASE("pdilc_ff swaps a loaded table in only at a trial start, and keeps it on a bad file",
+TEST_CASE("pdilc_ff swaps a loaded table in only at a trial start and keeps it on a bad file",
           "[export][linuxcnc][halrun][table]") {
   test::require_linuxcnc();
   const std::string dir = test::export_scratch("table_swap");

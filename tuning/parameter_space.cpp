@@ -79,9 +79,11 @@ ParameterSpace ParameterSpace::defaults(const Stage& stage, ControllerKind contr
     s.set_fixed("learn." + ax + ".ki", axis.learning.ki);
     s.set_free("learn." + ax + ".kd", -l * step, l * step, Scale::linear);
   }
-  // Q: a zero-phase low-pass whose cutoff is searched. A forgetting factor acts only without a
-  // low-pass (QFilterSpec: the low-pass is Q), so it is fixed at 1 here: free, it would be a
-  // dimension the objective does not depend on (check_free_parameters refuses that).
+  // Q: a zero-phase low-pass whose cutoff is searched, scaled by its DC gain q.forget (Q = q F^T
+  // F), fixed at 1 by default: a DC gain below 1 leaves part of the slow error unlearned (on a
+  // long path with a cruise, most of the error: docs/convergence.md, section 12), and the
+  // monotonic constraint's margin applies to the band away from DC, which a unit DC gain can
+  // meet at any trial length. `--free q.forget=LO:HI` searches it, with or without the low-pass.
   s.set_fixed("q.forget", 1.0);
   s.set_free("q.cutoff_hz", 0.5, 200.0, Scale::log);
   s.set_fixed("dx", 0.0);
@@ -149,11 +151,15 @@ void ParameterSpace::apply(const std::string& a, const std::string& option) {
 }
 
 void ParameterSpace::check_free_parameters() const {
+  // Q's DC gain: a Q that amplifies (q > 1) or vanishes (q <= 0) is no Q filter.
   const ParameterDef& f = get("q.forget");
-  const ParameterDef& c = get("q.cutoff_hz");
-  require(!f.free || (!c.free && c.value == 0.0),
-          "--free q.forget: a forgetting factor acts only without a low-pass Q; add --fix "
-          "q.cutoff_hz=0 to search it (expected q.cutoff_hz fixed at 0)");
+  if (f.free)
+    require(f.lower > 0.0 && f.upper <= 1.0, "--free q.forget=", f.lower, ":", f.upper,
+            ": the forgetting factor (Q's DC gain) is physical in (0, 1]: expected 0 < LO <= HI "
+            "<= 1");
+  else
+    require(f.value > 0.0 && f.value <= 1.0, "--fix q.forget=", f.value,
+            ": the forgetting factor (Q's DC gain) is physical in (0, 1]: expected 0 < F <= 1");
 }
 
 std::size_t ParameterSpace::dimension() const {

@@ -41,8 +41,8 @@ class ParameterSpace {
   void set_free(const std::string& name, double lower, double upper, Scale scale);
   void set_fixed(const std::string& name, double value);
 
-  // Throws naming the option when a free parameter cannot change the objective: q.forget free
-  // while a low-pass Q is on (q.cutoff_hz free or fixed above 0).
+  // Throws naming the option when a parameter's bounds leave its physical range: q.forget (Q's
+  // DC gain, with or without a low-pass) outside (0, 1].
   void check_free_parameters() const;
   std::size_t dimension() const;  // number of free parameters
   std::vector<std::string> free_names() const;

@@ -85,6 +85,8 @@ double widen_bound(ParameterSpace& space, const BoundContact& contact, double fa
   } else {
     const double width = (hi - lo) * (factor - 1.0);
     (contact.upper ? hi : lo) += contact.upper ? width : -width;
+    // Q's DC gain stays a gain: widened towards 0, never onto it.
+    if (contact.name == "q.forget" && !contact.upper) lo = std::max(lo, 0.01);
   }
   space.set_free(contact.name, lo, hi, p.scale);
   return contact.upper ? hi : lo;

@@ -84,7 +84,7 @@ struct Parameter {
   std::function<double(const LimitPartials&)> partial;
 };
 
-std::vector<Parameter> parameters(bool lowpass) {
+std::vector<Parameter> parameters(bool lowpass, bool forget) {
   std::vector<Parameter> v;
   for (int a = 0; a < 2; ++a) {
     const std::string ax = Stage::axis_name(a);
@@ -104,7 +104,9 @@ std::vector<Parameter> parameters(bool lowpass) {
   if (lowpass)
     v.push_back({"q.cutoff_hz", [](Point& p) -> double& { return p.cutoff_hz; },
                  [](const LimitPartials& d) { return d.cutoff_hz; }});
-  else
+  // The forgetting factor: alone, or the DC gain of the low-pass (Q = f Q1); below 1, so that
+  // both sides of the difference are valid filters.
+  if (!lowpass || forget)
     v.push_back({"q.forget", [](Point& p) -> double& { return p.forget; },
                  [](const LimitPartials& d) { return d.forgetting; }});
   return v;
@@ -123,7 +125,7 @@ void check_gradient(const Point& p0) {
   INFO(g.message << " (" << g.applications << " applications)");
   REQUIRE(g.solved);
   REQUIRE(g.rms_contour > 0.0);
-  const auto params = parameters(p0.cutoff_hz > 0.0);
+  const auto params = parameters(p0.cutoff_hz > 0.0, p0.forget < 1.0);
   const double largest = largest_partial(params, g.gradient);
   REQUIRE(largest > 0.0);
   for (const auto& par : params) {
@@ -171,7 +173,8 @@ Point paper_point(ControllerKind c) {
 namespace {
 
 // The three points of each learner: the paper's gains with a low-pass; stiffer gains with a
-// forgetting factor (leads 2 and 1); the serial architecture with a low-pass (leads 1 and 3).
+// forgetting factor (leads 2 and 1); the serial architecture with a low-pass of DC gain 0.98
+// (leads 1 and 3).
 Point stiff_point(ControllerKind c, int lead) {
   Point p = paper_point(c);
   p.fb[0] = {12.0, 20.0, 0.4}, p.fb[1] = {9.0, 6.0, 0.3};
@@ -188,6 +191,7 @@ Point serial_point(ControllerKind c, int lead) {
   p.fb[0] = {6.0, 4.0, 0.6}, p.fb[1] = {5.0, 3.0, 0.5};
   p.learn[0] = {0.9, 0.3, 1e-4}, p.learn[1] = {0.7, 0.2, 1e-4};
   p.cutoff_hz = 12.0;
+  p.forget = 0.98;  // a low-pass with DC gain below 1
   return p;
 }
 
@@ -312,7 +316,7 @@ TEST_CASE("limit gradient: peak |u| against central differences", "[gradient][an
     const LimitGradient g = gradient_at(p0, o);
     REQUIRE(g.solved);
     for (int a = 0; a < 2; ++a) {
-      const auto params = parameters(p0.cutoff_hz > 0.0);
+      const auto params = parameters(p0.cutoff_hz > 0.0, p0.forget < 1.0);
       const double largest = largest_partial(params, g.u_peak_gradient[a]);
       REQUIRE(largest > 0.0);
       for (const auto& par : params) {
@@ -370,7 +374,7 @@ TEST_CASE("2-norm gradient: dsigma = u^T dG v against differences of a dense SVD
       const Norm2Gradient g =
           norm2_gradient(step, axis, std::vector<double>(v.data(), v.data() + v.size()));
       CHECK(g.sigma == Approx(sigma).epsilon(1e-12));
-      const auto params = parameters(p0.cutoff_hz > 0.0);
+      const auto params = parameters(p0.cutoff_hz > 0.0, p0.forget < 1.0);
       const double largest = largest_partial(params, g.gradient);
       REQUIRE(largest > 0.0);
       for (const auto& par : params) {

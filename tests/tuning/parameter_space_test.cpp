@@ -37,14 +37,25 @@ TEST_CASE("parameter space: free and fixed parameters, unit-cube round trip", "[
 
 TEST_CASE("parameter space bad inputs name the option", "[tune][bad-input]") {
   {
-    // A forgetting factor with a low-pass Q on is a dimension the objective ignores.
+    // Q's DC gain: fixed at 1 by default, free with the low-pass on request, within its
+    // physical range (0, 1].
     ParameterSpace p = ParameterSpace::defaults(builtin_paper_stage(), ControllerKind::tdilc, 1e-3);
     CHECK_FALSE(p.get("q.forget").free);
+    CHECK(p.get("q.forget").value == 1.0);
+    CHECK(p.get("q.cutoff_hz").free);
     p.apply("q.forget=0.9:1", "--free");
+    CHECK_NOTHROW(p.check_free_parameters());
+    p.apply("q.forget=0.9:1.2", "--free");
     CHECK_THROWS_WITH(p.check_free_parameters(),
-                      Catch::Contains("--free q.forget: a forgetting factor acts only without a "
-                                      "low-pass Q; add --fix q.cutoff_hz=0"));
-    p.apply("q.cutoff_hz=0", "--fix");
+                      Catch::Contains("--free q.forget=0.9:1.2: the forgetting factor (Q's DC "
+                                      "gain) is physical in (0, 1]: expected 0 < LO <= HI <= 1"));
+    p.apply("q.forget=0:1", "--free");
+    CHECK_THROWS_WITH(p.check_free_parameters(), Catch::Contains("--free q.forget=0:1: "));
+    p.apply("q.forget=1.5", "--fix");
+    CHECK_THROWS_WITH(p.check_free_parameters(),
+                      Catch::Contains("--fix q.forget=1.5: the forgetting factor (Q's DC gain) is "
+                                      "physical in (0, 1]: expected 0 < F <= 1"));
+    p.apply("q.forget=1", "--fix");
     CHECK_NOTHROW(p.check_free_parameters());
   }
   auto s = ParameterSpace::defaults(builtin_paper_stage(), ControllerKind::pdilc, 0.03);

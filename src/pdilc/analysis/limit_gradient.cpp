@@ -217,6 +217,12 @@ bool differentiate(const LearningStep& step, SolvedLimit& L, const TrialFunction
       if (part.pinned) dw.front() = dw.back() = 0.0;
       d.forgetting += q_term(dw);
     } else {
+      // Q = f Q1 (Q1 the low-pass of unit DC gain): dQ/df E v = Q1 E v.
+      QFilterSpec unit = s.q.spec();
+      unit.forgetting = 1.0;
+      std::vector<double> dw;
+      table_of(it, QFilter(unit, s.q.sample_rate_hz(), it.table_size()), L.v[a], dw);
+      d.forgetting += q_term(dw);
       d.cutoff_hz += q_term(cutoff_derivative(it, s.q, L.v[a], o.cutoff_relative_step));
     }
   }

@@ -15,7 +15,8 @@
 //    folds the g- and lambda-terms into psi = g - Psi^T A^T lambda, so dJ/dce = (P^T psi) . e.
 //  - learning gains: F is linear in a and b of eq. (20) (dF(i)/da = e_g(i + m)), and
 //    a = kp + h ki / 2 + kd / h, b = h ki / 2 - kd / h (PDILC's rests: h = Ts, its nodes h = Δx).
-//  - forgetting factor: Q = f I, dQ/df = I (the low-pass ignores f: its derivative is 0).
+//  - forgetting factor: Q = f I, dQ/df = I; with a low-pass Q = f Q1, dQ/df = Q1 (the low-pass
+//    of unit DC gain).
 //  - low-pass cutoff: the only partial that is not closed-form: the action of the designed
 //    filter on the fixed table, dQ/dfc E v, by a Richardson-extrapolated central difference of
 //    the filter alone (truncation O(delta^4) at delta = 1e-3 fc: ~1e-12 relative).

@@ -84,6 +84,10 @@ void LearningSettings::validate() const {
   if (q.kind == QFilterSpec::Kind::forgetting)
     require(q.forgetting > 0.0 && q.forgetting <= 1.0, "--q forget:", q.forgetting,
             ": expected 0 < F <= 1");
+  if (q.kind == QFilterSpec::Kind::lowpass)
+    require(q.forgetting > 0.0 && q.forgetting <= 1.0, "--q ", q.to_string(),
+            ": DC gain (forgetting factor) ", q.forgetting,
+            ": expected 0 < F <= 1 (lowpass:ORDER:HZ:F)");
 }
 
 LearningSetup resolve_learning(const Stage& stage, const Trajectory& tr,

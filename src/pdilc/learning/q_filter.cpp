@@ -180,6 +180,16 @@ QFilter::QFilter(const QFilterSpec& spec, double fs, std::size_t length)
   if (pad_ * 2 * sections_.size() <= kMaxEdgeTable) edges_ = make_edges(sections_, pad_, length);
 }
 
+double QFilter::dc_gain() const {
+  return spec_.kind == QFilterSpec::Kind::identity ? 1.0 : spec_.forgetting;
+}
+
+void QFilter::scale_lowpass(double* out, std::size_t n) const {
+  const double q = spec_.forgetting;
+  if (q != 1.0)
+    for (std::size_t i = 0; i < n; ++i) out[i] *= q;
+}
+
 double QFilter::scalar() const {
   require(is_scalar(), "QFilter::scalar: ", spec_.to_string(), " is not a scalar filter");
   return spec_.kind == QFilterSpec::Kind::identity ? 1.0 : spec_.forgetting;
@@ -240,6 +250,7 @@ void QFilter::apply(const double* in, std::size_t n, double* out) const {
   for (std::size_t d = 0; d < dim; ++d)  // T = M S_n + (the end padding's input)
     for (std::size_t u = 0; u < dim; ++u) t[d] += E.M[d * dim + u] * s0[u];
   sweep(sections_, t, out, n, true);  // F^T, from the state the end padding leaves
+  scale_lowpass(out, n);
 }
 
 void QFilter::apply_transpose(const double* in, std::size_t n, double* out) const {
@@ -275,6 +286,7 @@ void QFilter::apply_transpose(const double* in, std::size_t n, double* out) cons
         out[mirror_index(-1 - static_cast<std::ptrdiff_t>(i), n)] += O[i] * b;
     }
   }
+  scale_lowpass(out, n);
 }
 
 void QFilter::apply_padded(const double* in, std::size_t n, double* out) const {
@@ -293,6 +305,7 @@ void QFilter::apply_padded(const double* in, std::size_t n, double* out) const {
   std::fill(w, w + 16, 0.0);
   sweep(sections_, w, z.data(), len, true);          // F^T
   std::copy(z.begin() + P, z.begin() + P + n, out);  // C: crop
+  scale_lowpass(out, n);
 }
 
 void QFilter::apply_transpose_padded(const double* in, std::size_t n, double* out) const {
@@ -311,6 +324,7 @@ void QFilter::apply_transpose_padded(const double* in, std::size_t n, double* ou
     out[mirror_index(static_cast<std::ptrdiff_t>(k) - sP, n)] += z[k];
     out[mirror_index(static_cast<std::ptrdiff_t>(n + k), n)] += z[P + n + k];
   }
+  scale_lowpass(out, n);
 }
 
 std::complex<double> QFilter::response(double omega) const {
@@ -322,9 +336,9 @@ std::complex<double> QFilter::response(double omega) const {
     case QFilterSpec::Kind::lowpass:
       break;
   }
-  // |F(e^{j omega})|^2, the response of the forward-backward pair (zero phase).
+  // q |F(e^{j omega})|^2, the response of the forward-backward pair (zero phase).
   const std::complex<double> zi = std::polar(1.0, -omega);  // z^-1
-  double mag2 = 1.0;
+  double mag2 = spec_.forgetting;
   for (const auto& s : sections_) {
     const std::complex<double> num = s[0] + zi * (s[1] + zi * s[2]);
     const std::complex<double> den = 1.0 + zi * (s[3] + zi * s[4]);

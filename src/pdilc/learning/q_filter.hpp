@@ -1,10 +1,14 @@
 #pragma once
 // The Q filter of the learning update (eqs. (2), (16), (20)): identity, a constant forgetting
-// factor, or a zero-phase Butterworth low-pass (forward-backward filtering). The convergence
-// analysis uses exactly the operator apply() applies, and its transpose (docs/convergence.md).
+// factor, or a zero-phase Butterworth low-pass (forward-backward filtering) scaled by a
+// forgetting factor q, its DC gain. The convergence analysis uses exactly the operator apply()
+// applies, and its transpose (docs/convergence.md).
 //
 // Zero-phase low-pass, exactly (n samples in, n samples out; P = edge_padding()):
-//   Q = C F^T F S
+//   Q = q C F^T F S
+//   q:              the DC gain, in (0, 1] (1: the low-pass alone). Why q < 1 with a low-pass:
+//                   with integral action in the feedback |1 - L H| = 1 at 0 Hz, so a Q of unit
+//                   DC gain makes the iteration's 2-norm tend to 1 as the trial grows; q caps it
 //   S: (n+2P) x n   mirror (half-sample symmetric) extension by P samples at each end:
 //                   x(-1-k) = x(k), x(n+k) = x(n-1-k), repeated with period 2n when P > n
 //   F: (n+2P)^2     lower-triangular Toeplitz matrix of the causal Butterworth filter's impulse
@@ -36,17 +40,19 @@ namespace pdilc {
 struct QFilterSpec {
   enum class Kind { identity, forgetting, lowpass };
   Kind kind = Kind::identity;
-  double forgetting = 1.0;  // Q = forgetting * I, in (0, 1]
-  int order = 2;            // Butterworth order (lowpass), 1..8
+  // Q = forgetting * I, or forgetting * (the low-pass): in (0, 1], Q's gain at 0 Hz.
+  double forgetting = 1.0;
+  int order = 2;  // Butterworth order (lowpass), 1..8
   // Cutoff [Hz]: the -3 dB point of the forward (causal) Butterworth filter F, so the zero-phase
   // pair Q = F^T F, |Q| = |F|^2, is -6 dB (|Q| = 1/2) there. For PDILC: Hz at the nominal
   // (cruise) master speed, i.e. the grid is sampled at V/dx nodes per second.
   double cutoff_hz = 0.0;
-  // "none" | "forget:F" | "lowpass:ORDER:HZ"; throws naming the option on bad text.
+  // "none" | "forget:F" | "lowpass:ORDER:HZ[:F]" (F: the low-pass's DC gain, 1 when left out);
+  // throws naming the option on bad text.
   static QFilterSpec parse(const std::string& text);
   std::string to_string() const;  // inverse of parse
   // Throws unless the parameters are valid for a signal sampled at sample_rate_hz: forgetting in
-  // (0, 1], order 1..8, 0 < cutoff < Nyquist = sample_rate_hz / 2.
+  // (0, 1] (also with a low-pass), order 1..8, 0 < cutoff < Nyquist = sample_rate_hz / 2.
   void validate(double sample_rate_hz) const;
 };
 
@@ -73,14 +79,15 @@ class QFilter {
   void apply_padded(const double* in, std::size_t n, double* out) const;
   void apply_transpose_padded(const double* in, std::size_t n, double* out) const;
   // Q(e^{j omega}) as it enters the frequency-domain convergence bound; for the zero-phase
-  // low-pass this is |F(e^{j omega})|^2 (real, >= 0). omega in rad/sample.
+  // low-pass this is q |F(e^{j omega})|^2 (real, >= 0; q at 0 Hz). omega in rad/sample.
   std::complex<double> response(double omega) const;
 
   bool is_identity() const { return spec_.kind == QFilterSpec::Kind::identity; }
   // Identity or forgetting factor: Q = q I, causal and diagonal (the lifted matrix stays
   // triangular).
   bool is_scalar() const { return spec_.kind != QFilterSpec::Kind::lowpass; }
-  double scalar() const;  // q of a scalar filter; throws for the low-pass
+  double scalar() const;   // q of a scalar filter; throws for the low-pass
+  double dc_gain() const;  // q: Q's gain at 0 Hz (1 for the identity)
   const QFilterSpec& spec() const { return spec_; }
   double sample_rate_hz() const { return sample_rate_hz_; }
 
@@ -88,8 +95,8 @@ class QFilter {
   // Each section b0 b1 b2 a1 a2 (a0 = 1): (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2).
   const std::vector<std::array<double, 5>>& sections() const { return sections_; }
   std::size_t edge_padding() const { return pad_; }  // P (0 unless low-pass)
-  // First `length` samples of the causal low-pass's impulse response f (the first column of F);
-  // for a scalar Q: q at sample 0.
+  // First `length` samples of the causal low-pass's impulse response f (the first column of F,
+  // without q: Q = q C F^T F S); for a scalar Q: q at sample 0.
   std::vector<double> forward_impulse_response(std::size_t length) const;
   // Index of the signal sample (0..n-1) that extended position p mirrors (the matrix S).
   static std::size_t mirror_index(std::ptrdiff_t p, std::size_t n);
@@ -108,6 +115,7 @@ class QFilter {
   static std::shared_ptr<const Edges> make_edges(const std::vector<std::array<double, 5>>& s,
                                                  std::size_t pad, std::size_t length);
   bool scalar_apply(const double* in, std::size_t n, double* out) const;  // false: low-pass
+  void scale_lowpass(double* out, std::size_t n) const;                   // out *= q (low-pass)
 };
 
 }  // namespace pdilc

@@ -1,4 +1,4 @@
-// QFilterSpec: the text form of a Q filter ("none", "forget:F", "lowpass:ORDER:HZ") and its
+// QFilterSpec: the text form of a Q filter ("none", "forget:F", "lowpass:ORDER:HZ[:F]") and its
 // validation against a sampling rate.
 #include <cmath>
 #include <cstdlib>
@@ -12,7 +12,8 @@ namespace pdilc {
 namespace {
 
 const char* kSyntax =
-    "expected none, forget:F or lowpass:ORDER:HZ (e.g. forget:0.99, lowpass:2:50)";
+    "expected none, forget:F or lowpass:ORDER:HZ[:F] (e.g. forget:0.99, lowpass:2:50, "
+    "lowpass:2:50:0.99)";
 
 bool parse_double(const std::string& s, double& out) {
   const auto v = finite_number_from_text(s);
@@ -73,11 +74,14 @@ QFilterSpec QFilterSpec::parse(const std::string& text) {
     return s;
   }
   if (parts[0] == "lowpass") {
-    require(parts.size() == 3, "--q ", text, ": ", kSyntax);
+    require(parts.size() == 3 || parts.size() == 4, "--q ", text, ": ", kSyntax);
     require(parse_int(parts[1], s.order), "--q ", text, ": order \"", parts[1],
             "\" is not an integer (lowpass:ORDER:HZ, ORDER 1..8)");
     require(parse_double(parts[2], s.cutoff_hz), "--q ", text, ": cutoff \"", parts[2],
             "\" is not a number (lowpass:ORDER:HZ, HZ in Hz)");
+    if (parts.size() == 4)
+      require(parse_double(parts[3], s.forgetting), "--q ", text, ": DC gain \"", parts[3],
+              "\" is not a number (lowpass:ORDER:HZ:F, 0 < F <= 1)");
     s.kind = Kind::lowpass;
     return s;
   }
@@ -91,7 +95,8 @@ std::string QFilterSpec::to_string() const {
     case Kind::forgetting:
       return "forget:" + shortest(forgetting);
     case Kind::lowpass:
-      return "lowpass:" + std::to_string(order) + ":" + shortest(cutoff_hz);
+      return "lowpass:" + std::to_string(order) + ":" + shortest(cutoff_hz) +
+             (forgetting == 1.0 ? std::string() : ":" + shortest(forgetting));
   }
   return "none";
 }
@@ -110,6 +115,9 @@ void QFilterSpec::validate(double fs) const {
               ": expected 1..8");
       require(std::isfinite(cutoff_hz) && cutoff_hz > 0.0, "--q ", to_string(), ": cutoff ",
               cutoff_hz, " Hz: expected > 0");
+      require(std::isfinite(forgetting) && forgetting > 0.0 && forgetting <= 1.0, "--q ",
+              to_string(), ": DC gain (forgetting factor) ", forgetting,
+              ": expected 0 < F <= 1 (lowpass:ORDER:HZ:F)");
       const double nyquist = fs / 2.0;
       require(cutoff_hz < nyquist, "--q ", to_string(), ": cutoff ", cutoff_hz,
               " Hz is at or above the Nyquist frequency ", nyquist, " Hz (sample rate ", fs,

@@ -170,7 +170,8 @@ std::vector<std::string> remedy_clauses(const AxisConvergence& r, const Converge
       << (integral_action ? " (the feedback's integral action rejects a constant learned signal)"
                           : "")
       << ", so |1 - L H| = 1 at zero frequency: no Q of unit DC gain (the identity or any "
-         "low-pass) can bring the frequency bound below 1, only a forgetting factor can";
+         "low-pass) can bring the frequency bound below 1, only a DC gain q < 1 can (forget:F, "
+         "or a low-pass scaled by it, lowpass:ORDER:HZ:F)";
     if (x.first_above_hz >= 0.0)
       c << "; |1 - L H| first exceeds 1 at " << significant(x.first_above_hz, 4) << " Hz"
         << (integral_action ? " (integral action gives H a phase lead at low frequency)" : "");

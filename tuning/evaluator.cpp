@@ -193,6 +193,7 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
     ao.rho_max_applications = 800;
     ao.norm2_tolerance = 1e-5;
     ao.norm2_max_applications = 120;
+    ao.band_hz = S.monotonic_band_hz;
     double plant_rho[2] = {0.0, 0.0};
     for (int a = 0; a < 2; ++a) {
       const AxisConvergence conv = analyze_axis(loops[a], setup, a, n, ao);
@@ -209,8 +210,19 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       k.freq_sup[a] = std::max(k.freq_sup[a], conv.freq_valid ? conv.freq_sup : 0.0);
       k.monotonic[a] = std::max(k.monotonic[a], mono);
       k.g[2 + a] = std::max(k.g[2 + a], rho - (1.0 - S.rho_margin));
-      if (S.requirement == Requirement::monotonic)
-        k.g[4 + a] = std::max(k.g[4 + a], mono - (1.0 - S.monotonic_margin));
+      if (S.requirement == Requirement::monotonic) {
+        // sigma < 1 (the distance to the limit never grows, at this N), and the margin on the
+        // band away from DC (N-independent); without a band, the margin on sigma itself.
+        // On a long trial 1 - sigma is small (4.7e-4 at 60 001 samples for the paper's gains)
+        // and the budgeted Lanczos above states an accuracy larger than that, so the search
+        // takes sigma's Ritz value (a lower bound; the Toeplitz bound where it is exact) and the
+        // tuned point is certified by the full analysis with its stated accuracy.
+        const bool band = S.monotonic_band_hz > 0.0 && conv.freq_valid && conv.band_hz > 0.0;
+        const double ritz = std::isfinite(conv.norm2) ? std::min(conv.norm2, mono) : 10.0;
+        const double g = band ? std::max(ritz - 1.0, conv.band_sup - (1.0 - S.monotonic_margin))
+                              : mono - (1.0 - S.monotonic_margin);
+        k.g[4 + a] = std::max(k.g[4 + a], g);
+      }
     }
     const Stage st = stage_with(c, p);
     double objective = penalty_;
@@ -234,8 +246,8 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
           double var[2] = {0.0, 0.0};
           bool bounded = true;
           for (int a = 0; a < 2; ++a) {
-            const double sigma = std::max(effective_noise_um(st.axis(a).measurement),
-                                          S.objective_noise_um[a]);
+            const double sigma =
+                std::max(effective_noise_um(st.axis(a).measurement), S.objective_noise_um[a]);
             if (!(sigma > 0.0)) continue;
             const NoiseResponse nr = noise_response(loops[a], setup, a, sigma);
             bounded = bounded && nr.bounded;

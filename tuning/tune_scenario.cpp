@@ -93,7 +93,7 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
                 "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
                 "max_time_s",    "threads",    "robust",           "robust_plants", "out",
                 "ends",          "index",      "require",          "max_transient", "expand_box",
-                "global_radius", "local"});
+                "global_radius", "local",      "monotonic_band_hz"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -209,6 +209,7 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
   number("ms_max", &S::ms_max);
   number("rho_margin", &S::rho_margin);
   number("monotonic_margin", &S::monotonic_margin);
+  number("monotonic_band_hz", &S::monotonic_band_hz);
   number("max_transient", &S::max_transient);
   number("global_radius", &S::global_radius);
   if (t.has("require")) {

@@ -45,10 +45,17 @@ struct TuneSettings {
   double weight_axes = 0.0;
   double weight_speed = 0.0;
   // Constraints, each with a margin.
-  double ms_max = 2.0;             // sensitivity peak of each feedback loop: Ms <= ms_max
-  double rho_margin = 0.0;         // eq. (23): rho <= 1 - rho_margin
-  double monotonic_margin = 0.01;  // sigma (or the Toeplitz frequency bound) <= 1 - margin
-  double u_margin = 0.0;           // max |u| <= (1 - u_margin) u_bound
+  double ms_max = 2.0;      // sensitivity peak of each feedback loop: Ms <= ms_max
+  double rho_margin = 0.0;  // eq. (23): rho <= 1 - rho_margin
+  // Monotonic convergence (docs/convergence.md, section 12): sigma (or the Toeplitz frequency
+  // bound) < 1, and the frequency bound over [monotonic_band_hz, Nyquist], the band learning must
+  // shrink away from DC, <= 1 - margin. With integral action the bound is 1 at DC for any Q of
+  // unit DC gain and sigma tends to it as the trial grows, so a margin on sigma itself fails on a
+  // long enough trial whatever the gains; the band's bound does not depend on N.
+  // monotonic_band_hz = 0: the margin on sigma itself (sigma <= 1 - margin).
+  double monotonic_margin = 0.01;
+  double monotonic_band_hz = 0.1;                    // [Hz] (PDILC: at the nominal master speed)
+  double u_margin = 0.0;                             // max |u| <= (1 - u_margin) u_bound
   Requirement requirement = Requirement::monotonic;  // rho: the monotonic constraint is not applied
   // With F > 0: the worst trial's contour RMS on the way to the limit <= F x the first trial's
   // (the feedback-only trial), from a learning run of each evaluated point (costly: optional).

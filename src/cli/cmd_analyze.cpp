@@ -164,6 +164,10 @@ int run_analyze(const AnalyzeOptions& o) {
       ax["freq_sup"] = r.freq_valid ? finite(r.freq_sup) : nlohmann::json(nullptr);
       ax["freq_peak_hz"] = r.freq_valid ? finite(r.freq_peak_hz) : nlohmann::json(nullptr);
       ax["freq_exact"] = r.freq_exact;
+      const bool band = r.freq_valid && r.band_hz > 0.0;
+      ax["band_hz"] = finite(r.band_hz);
+      ax["band_sup"] = band ? finite(r.band_sup) : nlohmann::json(nullptr);
+      ax["band_peak_hz"] = band ? finite(r.band_peak_hz) : nlohmann::json(nullptr);
       ax["first_markov"] = finite(r.first_markov);
       ax["markov_at_lead"] = finite(r.markov_at_lead);
       ax["lead_diagonal"] = {finite(r.lead_diag_min), finite(r.lead_diag_max)};

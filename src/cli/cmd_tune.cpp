@@ -76,7 +76,12 @@ void add_tune_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--rho-margin", s.rho_margin, "margin on rho < 1 (eq. (23))")
       ->capture_default_str();
-  sub->add_option("--monotonic-margin", s.monotonic_margin, "margin on sigma < 1")
+  sub->add_option("--monotonic-margin", s.monotonic_margin,
+                  "margin on the frequency bound above --monotonic-band (sigma < 1 itself)")
+      ->capture_default_str();
+  sub->add_option("--monotonic-band", s.monotonic_band_hz,
+                  "lowest frequency [Hz] of the band the margin applies to (0: the margin on "
+                  "sigma itself)")
       ->capture_default_str();
   sub->add_option("--local", sc.local,
                   "the local phase: mma | slsqp (exact gradients) | cobyla (derivative-free)")

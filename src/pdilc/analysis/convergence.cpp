@@ -10,6 +10,7 @@
 #include "pdilc/analysis/krylov.hpp"
 #include "pdilc/analysis/lifted_operator.hpp"
 #include "pdilc/analysis/spectral_estimates.hpp"
+#include "pdilc/base/constants.hpp"
 #include "pdilc/base/enum_names.hpp"
 #include "pdilc/base/error.hpp"
 
@@ -125,6 +126,19 @@ class AxisAnalysis {
       r_.freq_sup = peak.sup;
       r_.freq_peak_rad = peak.theta;
       r_.freq_peak_hz = fd.hz(peak.theta);
+    }
+    // The band away from DC: the grid's maximum above its edge (refined), and the edge itself
+    // (the bound falls away from 1 at DC, so the band's sup is often at its edge).
+    const double edge = 2.0 * kPi * o_.band_hz / rate_hz;  // [rad per grid step]
+    if (r_.freq_valid && o_.band_hz > 0.0 && edge < kPi) {
+      const auto qmag = [&](double t) { return std::abs(Q.response(t)); };
+      const FrequencyPeak band = frequency_peak(
+          fd, lti, [&](double t) { return t >= edge ? qmag(t) : 0.0; }, symbol);
+      const std::complex<double> He = lti(edge);
+      const double at_edge = qmag(edge) * std::abs(1.0 - symbol(edge, He) * He);
+      r_.band_hz = o_.band_hz;
+      r_.band_sup = std::max(band.sup, at_edge);
+      r_.band_peak_hz = band.sup >= at_edge ? fd.hz(band.theta) : o_.band_hz;
     }
   }
 
@@ -302,6 +316,8 @@ void AnalysisOptions::validate() const {
           "analysis options: rho_agreement = ", rho_agreement, ": expected > 0");
   require(frequency_points >= 16, "analysis options: frequency_points = ", frequency_points,
           ": expected >= 16");
+  require(std::isfinite(band_hz) && band_hz >= 0.0, "analysis options: band_hz = ", band_hz,
+          ": expected >= 0 Hz");
 }
 
 const char* to_string(RhoMethod m) {

@@ -49,7 +49,14 @@ struct AnalysisOptions {
   std::size_t dense_always = 200;  // dimension up to which rho and sigma are computed densely
   std::size_t dense_limit = 600;   // dense fallback for rho when Arnoldi fails
   int frequency_points = 2048;     // grid points (linear) + half as many (logarithmic)
-  void validate() const;           // throws naming the field
+  // The band learning must shrink, away from DC: band_sup is the frequency bound over
+  // [band_hz, Nyquist] (Hz of the learning grid; PDILC: at the nominal master speed). 0: not
+  // computed. With integral action the bound is 1 at 0 Hz for any Q of unit DC gain, and sigma
+  // tends to it as the trial grows; above band_hz it does not depend on N
+  // (docs/convergence.md, section 12).
+  double band_hz = kDefaultBandHz;
+  static constexpr double kDefaultBandHz = 0.1;
+  void validate() const;  // throws naming the field
 };
 
 enum class RhoMethod {
@@ -96,7 +103,12 @@ struct AxisConvergence {
   double freq_sup = 0.0;
   double freq_peak_rad = 0.0;  // [rad per grid step]
   double freq_peak_hz = 0.0;   // [Hz] (PDILC: at the nominal master speed)
-  bool toeplitz = false;       // G is exactly a Toeplitz section: sigma <= freq_sup
+  // The bound over [band_hz, Nyquist] (AnalysisOptions::band_hz; valid with freq_valid and
+  // band_hz > 0), and where it peaks [Hz].
+  double band_hz = 0.0;
+  double band_sup = 0.0;
+  double band_peak_hz = 0.0;
+  bool toeplitz = false;  // G is exactly a Toeplitz section: sigma <= freq_sup
   // Markov parameters of the closed loop from learned signal to output [µm per input unit]
   // (serial: per µm of reference).
   double first_markov = 0.0;    // p1 = h(1) (PDILC: g(1) of the LTI equivalent)

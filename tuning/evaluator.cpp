@@ -211,16 +211,22 @@ Evaluation Evaluator::evaluate(const TuneCandidate& c) const {
       k.monotonic[a] = std::max(k.monotonic[a], mono);
       k.g[2 + a] = std::max(k.g[2 + a], rho - (1.0 - S.rho_margin));
       if (S.requirement == Requirement::monotonic) {
-        // sigma < 1 (the distance to the limit never grows, at this N), and the margin on the
-        // band away from DC (N-independent); without a band, the margin on sigma itself.
-        // On a long trial 1 - sigma is small (4.7e-4 at 60 001 samples for the paper's gains)
-        // and the budgeted Lanczos above states an accuracy larger than that, so the search
-        // takes sigma's Ritz value (a lower bound; the Toeplitz bound where it is exact) and the
-        // tuned point is certified by the full analysis with its stated accuracy.
-        const bool band = S.monotonic_band_hz > 0.0 && conv.freq_valid && conv.band_hz > 0.0;
+        // The margin, met by sigma itself (at this N), or, on a trial longer than
+        // monotonic_band_above samples, by the band away from DC with sigma < 1 (independent of
+        // N: with integral action sigma tends to 1 as the trial grows, the band's bound does
+        // not). Shorter trials keep the margin on sigma alone, which they can meet. On a long trial
+        // 1 - sigma is small (4.7e-4 at 60 001 samples for the paper's gains), below the accuracy
+        // the budgeted Lanczos above states, so the band's branch takes sigma's Ritz value (a lower
+        // bound; the Toeplitz bound where it is exact); the tuned point is certified by the full
+        // analysis with its stated accuracy.
+        const double on_sigma = mono - (1.0 - S.monotonic_margin);
+        const bool band = S.monotonic_band_hz > 0.0 && n > S.monotonic_band_above &&
+                          conv.freq_valid && conv.band_hz > 0.0;
         const double ritz = std::isfinite(conv.norm2) ? std::min(conv.norm2, mono) : 10.0;
-        const double g = band ? std::max(ritz - 1.0, conv.band_sup - (1.0 - S.monotonic_margin))
-                              : mono - (1.0 - S.monotonic_margin);
+        const double g =
+            band ? std::min(on_sigma,
+                            std::max(ritz - 1.0, conv.band_sup - (1.0 - S.monotonic_margin)))
+                 : on_sigma;
         k.g[4 + a] = std::max(k.g[4 + a], g);
       }
     }

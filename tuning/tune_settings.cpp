@@ -47,7 +47,7 @@ void TuneSettings::validate() const {
     require(std::isfinite(m) && m >= 0.0 && m < 1.0, "constraint margin ", m,
             ": expected 0 <= margin < 1");
   require(std::isfinite(monotonic_band_hz) && monotonic_band_hz >= 0.0, "--monotonic-band ",
-          monotonic_band_hz, ": expected >= 0 Hz (0: the margin on sigma itself)");
+          monotonic_band_hz, ": expected >= 0 Hz (0: the margin on sigma alone)");
   require(!architectures.empty(), "--architectures: expected at least one of parallel, serial");
   require(!leads.empty(), "--leads: expected at least one lead");
   for (int m : leads) require(m >= 1, "--leads: lead ", m, ": expected >= 1");

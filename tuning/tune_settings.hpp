@@ -1,5 +1,6 @@
 #pragma once
 // What `pdilc tune` optimises and under which constraints, and its search budget.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -48,13 +49,19 @@ struct TuneSettings {
   double ms_max = 2.0;      // sensitivity peak of each feedback loop: Ms <= ms_max
   double rho_margin = 0.0;  // eq. (23): rho <= 1 - rho_margin
   // Monotonic convergence (docs/convergence.md, section 12): sigma (or the Toeplitz frequency
-  // bound) < 1, and the frequency bound over [monotonic_band_hz, Nyquist], the band learning must
-  // shrink away from DC, <= 1 - margin. With integral action the bound is 1 at DC for any Q of
-  // unit DC gain and sigma tends to it as the trial grows, so a margin on sigma itself fails on a
-  // long enough trial whatever the gains; the band's bound does not depend on N.
-  // monotonic_band_hz = 0: the margin on sigma itself (sigma <= 1 - margin).
+  // bound) <= 1 - margin, or else (trials of more than monotonic_band_above samples) sigma < 1
+  // and the frequency bound over [monotonic_band_hz, Nyquist], the band learning must shrink
+  // away from DC, <= 1 - margin. With integral action the bound is 1 at DC for any Q of unit DC
+  // gain and sigma tends to it as the trial grows, so the margin on sigma alone fails on a long
+  // enough trial whatever the gains; the band's bound does not depend on N.
+  // monotonic_band_hz = 0: the margin on sigma alone.
   double monotonic_margin = 0.01;
-  double monotonic_band_hz = 0.1;                    // [Hz] (PDILC: at the nominal master speed)
+  double monotonic_band_hz = 0.1;  // [Hz] (PDILC: at the nominal master speed)
+  // The band applies to trials of more samples than this (the analysis' long-trial threshold,
+  // AnalysisOptions::rho_arnoldi_dimension): shorter ones keep the margin on sigma alone, which
+  // the loops measured meet (sigma 0.989 / 0.990 at 6 001 samples), and the built-in triangle's
+  // tune stays what it was (with the band: 0.0896 instead of 0.0570 µm, a different search path).
+  std::size_t monotonic_band_above = 20000;
   double u_margin = 0.0;                             // max |u| <= (1 - u_margin) u_bound
   Requirement requirement = Requirement::monotonic;  // rho: the monotonic constraint is not applied
   // With F > 0: the worst trial's contour RMS on the way to the limit <= F x the first trial's

@@ -77,11 +77,11 @@ void add_tune_command(CLI::App& app) {
   sub->add_option("--rho-margin", s.rho_margin, "margin on rho < 1 (eq. (23))")
       ->capture_default_str();
   sub->add_option("--monotonic-margin", s.monotonic_margin,
-                  "margin on the frequency bound above --monotonic-band (sigma < 1 itself)")
+                  "margin on sigma < 1, or on the frequency bound above --monotonic-band")
       ->capture_default_str();
   sub->add_option("--monotonic-band", s.monotonic_band_hz,
-                  "lowest frequency [Hz] of the band the margin applies to (0: the margin on "
-                  "sigma itself)")
+                  "lowest frequency [Hz] of the band the margin may apply to instead of sigma "
+                  "(0: sigma only)")
       ->capture_default_str();
   sub->add_option("--local", sc.local,
                   "the local phase: mma | slsqp (exact gradients) | cobyla (derivative-free)")

@@ -121,7 +121,7 @@ TEST_CASE("a negative monotonic band is refused naming the option", "[tune][bad-
   TuneSettings s;
   s.monotonic_band_hz = -0.5;
   REQUIRE_THROWS_WITH(s.validate(), Catch::Contains("--monotonic-band -0.5: expected >= 0 Hz (0: "
-                                                    "the margin on sigma itself)"));
+                                                    "the margin on sigma alone)"));
   s.monotonic_band_hz = 0.0;
   REQUIRE_NOTHROW(s.validate());
   AnalysisOptions o;

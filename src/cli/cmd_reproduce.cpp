@@ -22,7 +22,7 @@ void add_reproduce_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   sub->add_option("--stage", o->stage, "stage file, or 'paper'")->capture_default_str();
   sub->add_option("--iterations", o->iterations, "learning iterations")->capture_default_str();
-  sub->add_option("--q", o->q, "Q filter: none | forget:F | lowpass:ORDER:HZ")
+  sub->add_option("--q", o->q, "Q filter: none | forget:F | lowpass:ORDER:HZ[:F]")
       ->capture_default_str();
   sub->add_option("--lead", o->lead, "lead m")->capture_default_str();
   sub->add_option("--architecture", o->architecture, "parallel | serial")->capture_default_str();

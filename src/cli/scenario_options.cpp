@@ -87,9 +87,9 @@ void LearningOptions::add_to(CLI::App* app, const std::string& default_controlle
     app->add_option("--iterations", iterations,
                     "learning iterations after iteration 0 (feedback only)")
         ->capture_default_str();
-  app->add_option(
-         "--q", q,
-         "Q filter: none | forget:F | lowpass:ORDER:HZ (PDILC: Hz at the nominal master speed)")
+  app->add_option("--q", q,
+                  "Q filter: none | forget:F | lowpass:ORDER:HZ[:F] (F: its DC gain; PDILC: Hz at "
+                  "the nominal master speed)")
       ->capture_default_str();
   app->add_option("--lead", lead, "lead m: learn from e(k+m)")->capture_default_str();
   app->add_option(

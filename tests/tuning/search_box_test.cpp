@@ -87,6 +87,11 @@ TEST_CASE("parameters on a bound are listed, and a bound widens by its scale", "
   CHECK(widen_bound(wider, {"learn.x.kp", false, -1.99, -2.0, ""}, 3.0) == Approx(-10.0));
   CHECK(physical_bound({"q.forget", true, 1.0, 1.0, ""}));
   CHECK_FALSE(physical_bound({"q.cutoff_hz", true, 200.0, 200.0, ""}));
+  // Q's DC gain widened downwards stays a gain: 0.9 - 9 x 0.1 would be 0.
+  wider.set_free("q.forget", 0.9, 1.0, Scale::linear);
+  CHECK(widen_bound(wider, {"q.forget", false, 0.9, 0.9, ""}, 10.0) == Approx(0.01));
+  CHECK(wider.get("q.forget").upper == 1.0);
+  CHECK_NOTHROW(wider.check_free_parameters());
 }
 
 TEST_CASE("a box that limits the optimum is widened, and says so", "[tune][box]") {

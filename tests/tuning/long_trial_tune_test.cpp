@@ -1,8 +1,9 @@
 // The monotonic constraint on a long trial: with integral action the frequency bound is 1 at DC
-// for a Q of unit DC gain and sigma tends to it as N grows, so the margin on sigma itself
-// (--monotonic-band 0, the former default) rejects a loop that converges monotonically; the
-// default margin on the band away from DC (sigma < 1 itself) accepts it, and the tuner finds a
-// certified point where the former default finds none.
+// for a Q of unit DC gain and sigma tends to it as N grows, so the margin on sigma alone
+// (--monotonic-band 0, the former default) rejects a loop that converges monotonically; on a
+// trial of more than TuneSettings::monotonic_band_above samples the default also accepts the
+// margin on the band away from DC with sigma < 1, and the tuner finds a certified point where
+// the former default finds none.
 #include <catch2/catch.hpp>
 
 #include "bench/bench_long_path.hpp"
@@ -72,6 +73,7 @@ TEST_CASE("on a long trial the band margin accepts what the margin on sigma reje
           "[tune][long]") {
   const Stage& st = builtin_paper_stage();
   REQUIRE(path20().size() == 20001);
+  REQUIRE(path20().size() > TuneSettings{}.monotonic_band_above);
   const TuneCandidate c = tuned_point();
   const Evaluation old_default = Evaluator({st}, path20(), settings(0.0)).evaluate(c);
   const Evaluation band = Evaluator({st}, path20(), settings(0.1)).evaluate(c);
@@ -84,6 +86,10 @@ TEST_CASE("on a long trial the band margin accepts what the margin on sigma reje
   CHECK_FALSE(old_default.feasible());
   CHECK(band.feasible());
   CHECK(band.constraints.g[5] <= 0.0);
+  // A trial of no more than monotonic_band_above samples keeps the margin on sigma alone.
+  TuneSettings short_rule = settings(0.1);
+  short_rule.monotonic_band_above = path20().size();
+  CHECK_FALSE(Evaluator({st}, path20(), short_rule).evaluate(c).feasible());
 
   // Independently of the tuner: the full analysis' band bound (N-independent) and sigma < 1.
   const std::vector<AxisConvergence> r = certify(c, settings(0.1));

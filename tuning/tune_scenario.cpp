@@ -86,14 +86,19 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
   const TomlTable root(doc, "");
   root.allow_only({"tune"});
   const TomlTable t = root.table("tune");
-  t.allow_only({"stage",         "trajectory", "axis_x",           "axis_y",        "controller",
-                "objective",     "iterations", "long_run",         "free",          "fix",
-                "architectures", "leads",      "q_order",          "weight_axes",   "weight_speed",
-                "ms_max",        "rho_margin", "monotonic_margin", "u_max",         "u_auto_factor",
-                "u_margin",      "seed",       "global_points",    "local_starts",  "max_evals",
-                "max_time_s",    "threads",    "robust",           "robust_plants", "out",
-                "ends",          "index",      "require",          "max_transient", "expand_box",
-                "global_radius", "local",      "robust_stages"});
+  t.allow_only({"stage",         "trajectory",    "axis_x",
+                "axis_y",        "controller",    "objective",
+                "iterations",    "long_run",      "free",
+                "fix",           "architectures", "leads",
+                "q_order",       "weight_axes",   "weight_speed",
+                "ms_max",        "rho_margin",    "monotonic_margin",
+                "u_max",         "u_auto_factor", "u_margin",
+                "seed",          "global_points", "local_starts",
+                "max_evals",     "max_time_s",    "threads",
+                "robust",        "robust_plants", "out",
+                "ends",          "index",         "require",
+                "max_transient", "expand_box",    "global_radius",
+                "local",         "robust_stages", "monotonic_band_hz"});
   const auto take = [&](const char* key) { return t.has(key) && !(keep && keep(key)); };
   // A value of the file must be valid whether or not the command line overrides it: each is
   // checked on default settings that differ from the defaults in that value only, so that an
@@ -213,6 +218,7 @@ void apply_tune_scenario(const std::string& text, const std::string& name, TuneS
   number("ms_max", &S::ms_max);
   number("rho_margin", &S::rho_margin);
   number("monotonic_margin", &S::monotonic_margin);
+  number("monotonic_band_hz", &S::monotonic_band_hz);
   number("max_transient", &S::max_transient);
   number("global_radius", &S::global_radius);
   if (t.has("require")) {

@@ -155,8 +155,8 @@ class Search {
     // measured, local runs from different starts end 30 % apart). Each round waits for its runs,
     // so a seed and an evaluation budget still reproduce a search.
     phase_ = "local";
-    const std::size_t batch = static_cast<std::size_t>(std::max(1, S_.local_starts));
-    for (std::size_t next = 0; next < starts.size() && dim > 0 && budget_left();) {
+    const std::size_t batch = static_cast<std::size_t>(std::max(0, S_.local_starts));
+    for (std::size_t next = 0; batch > 0 && next < starts.size() && dim > 0 && budget_left();) {
       const long remaining = S_.max_evals - evaluations_.load();
       const std::size_t n = std::min(batch, starts.size() - next);
       const long per_start = remaining / static_cast<long>(n);

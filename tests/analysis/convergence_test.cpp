@@ -289,7 +289,7 @@ TEST_CASE("Lead m = 2 on a plant with a one-sample delay: triangular, rho = |1 -
 }
 
 TEST_CASE(
-    "Lead m = 2 with h(1) != 0: sigma against the SVD; the eigenproblem is flagged unreliable",
+    "Lead m = 2 with h(1) != 0: sigma against the SVD, the eigenproblem is flagged unreliable",
     "[convergence][dense]") {
   const std::size_t N = 1000;
   const LearningSetup s = tdilc_setup("none", 2);

@@ -427,7 +427,7 @@ TEST_CASE("the analysis keeps sigma's singular vector, and its gradient is sigma
     LearningStep step = step_of(p0, tr);
     const Norm2Gradient g = norm2_gradient(step, axis, c.norm2_right);
     CHECK(g.sigma == Approx(c.norm2).epsilon(1e-9));
-    for (const auto& par : parameters(p0.cutoff_hz > 0.0)) {
+    for (const auto& par : parameters(p0.cutoff_hz > 0.0, p0.forget < 1.0)) {
       if (par.name.find(axis == 0 ? ".x." : ".y.") == std::string::npos) continue;
       Point p = p0;
       const double x = par.value(p), an = par.partial(g.gradient);

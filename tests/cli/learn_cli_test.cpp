@@ -44,7 +44,7 @@ TunedConfig write_config_and_trial(const std::string& dir, const std::string& tr
 
 }  // namespace
 
-TEST_CASE("pdilc learn: a trial gives the next config and a log row; --log prints the curve",
+TEST_CASE("pdilc learn: a trial gives the next config and a log row, --log prints the curve",
           "[learn][cli]") {
   const std::string dir = test::export_scratch("learn_cli");
   const TunedConfig c = write_config_and_trial(dir, "trial1.csv");

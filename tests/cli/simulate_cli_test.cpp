@@ -122,7 +122,7 @@ TEST_CASE("PDILC's --index and --ends: bad values and a master that rests mid-pa
   CHECK(ok.status == 0);
 }
 
-TEST_CASE("reproduce writes its tables, figures and report; JSON as the issue gives it",
+TEST_CASE("reproduce writes its tables, figures and report, JSON as the issue gives it",
           "[cli][reproduce]") {
   const std::string dir = test::scratch_dir("reproduce");
   const auto r = test::run_cli("reproduce --iterations 5 --json --out " + dir);

@@ -64,7 +64,7 @@ Written jittered_file(const std::string& name, char sep, double jitter, bool bom
 
 }  // namespace
 
-TEST_CASE("a log with a BOM, ';' separators, extra columns and jittered timestamps is read",
+TEST_CASE("a log with a BOM, ',' separators, extra columns and jittered timestamps is read",
           "[identification][log-reader]") {
   const Written w = jittered_file("semicolon.csv", ';', 5e-6, true);  // 0.5 % of Ts
   const IoLog log = read_io_log(w.path, std::nullopt, parse_log_columns("time_s,torque,position"));
@@ -156,7 +156,7 @@ TEST_CASE("log reader refusals name the file, the line, the columns and the deli
                       Contains(p + ":23: column y (\"position\"): \"n/a\" is not a number"));
 }
 
-TEST_CASE("identify on a wide ';' log with --columns, --initial-state and --feedthrough",
+TEST_CASE("identify on a wide ',' log with --columns, --initial-state and --feedthrough",
           "[identification][log-reader][cli]") {
   const Written w = jittered_file("cli_wide.csv", ';', 2e-6, true);
   test::CliResult r = test::run_cli("identify " + w.path +

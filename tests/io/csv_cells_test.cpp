@@ -43,7 +43,7 @@ TEST_CASE("F6: a cell of 100 000 digits is quoted by its first 40 bytes and its 
   CHECK(csv_error(std::string(300, 'a')).size() < 120);
 }
 
-TEST_CASE("F8: hexadecimal, inf and nan are refused in CSV numbers; decimals are read",
+TEST_CASE("F8: hexadecimal, inf and nan are refused in CSV numbers, decimals are read",
           "[io][csv][bad-input]") {
   CHECK(csv_error("0x1f") ==
         "c.csv:3: column x: \"0x1f\" is not a decimal number (hexadecimal and other forms are "

@@ -26,7 +26,7 @@ TEST_CASE("cells: trimmed, a trailing delimiter is an empty cell, quotes only wh
   CHECK(join_cells({"t", "x", "y"}) == "t,x,y");
 }
 
-TEST_CASE("delimiter: the one the header uses most, tab before ';' before ','", "[io][csv]") {
+TEST_CASE("delimiter: the one the header uses most, tab before ',' before ','", "[io][csv]") {
   CHECK(detect_delimiter("t,u,y") == ',');
   CHECK(detect_delimiter("t;u;y") == ';');
   CHECK(detect_delimiter("t\tu\ty") == '\t');
@@ -39,7 +39,7 @@ TEST_CASE("delimiter: the one the header uses most, tab before ';' before ','", 
   CHECK(without_byte_order_mark("t,x") == "t,x");
 }
 
-TEST_CASE("numbers from text: the whole text or nothing; non-finite ones named as such",
+TEST_CASE("numbers from text: the whole text or nothing, non-finite ones named as such",
           "[io][number]") {
   CHECK(number_from_text("1.5e-3") == Approx(1.5e-3).epsilon(0));
   CHECK(number_from_text("-2") == -2.0);

@@ -88,7 +88,7 @@ TEST_CASE("a low-pass with DC gain q is q times the unit-gain low-pass", "[qfilt
   }
 }
 
-TEST_CASE("lowpass:ORDER:HZ:F round-trips; lowpass:ORDER:HZ is F = 1", "[qfilter]") {
+TEST_CASE("lowpass:ORDER:HZ:F round-trips, lowpass:ORDER:HZ is F = 1", "[qfilter]") {
   for (const char* t : {"lowpass:2:4.6536:0.985", "lowpass:1:50:0.5", "lowpass:8:0.1:0.001"}) {
     const QFilterSpec s = QFilterSpec::parse(t);
     REQUIRE(s.kind == QFilterSpec::Kind::lowpass);
@@ -101,7 +101,8 @@ TEST_CASE("lowpass:ORDER:HZ:F round-trips; lowpass:ORDER:HZ is F = 1", "[qfilter
   REQUIRE(QFilterSpec::parse("lowpass:2:50:0.99").cutoff_hz == 50.0);
 }
 
-TEST_CASE("a low-pass DC gain outside (0, 1] is refused naming the field", "[qfilter][bad-input]") {
+TEST_CASE("a low-pass DC gain outside 0 < q <= 1 is refused naming the field",
+          "[qfilter][bad-input]") {
   const double fs = 1000.0;
   for (const char* t : {"lowpass:2:50:1.5", "lowpass:2:50:0", "lowpass:2:50:-0.2"}) {
     INFO(t);

@@ -68,7 +68,7 @@ TEST_CASE("tune --objective: bad input exits 1 with one line",
   }
 }
 
-TEST_CASE("the converged objective is the learning limit; rho >= 1 gets the penalty",
+TEST_CASE("the converged objective is the learning limit, rho >= 1 gets the penalty",
           "[tune][objective]") {
   const Stage& st = builtin_paper_stage();
   const Trajectory tr = test::short_triangle(st);

@@ -13,7 +13,7 @@
 using namespace pdilc;
 using Catch::Contains;
 
-TEST_CASE("tune scenario: the [tune] table fills the scenario", "[tuning][scenario]") {
+TEST_CASE("tune scenario: the tune table fills the scenario", "[tuning][scenario]") {
   TuneScenario s;
   apply_tune_scenario(
       "[tune]\nstage = \"my.toml\"\ntrajectory = \"parabola\"\ncontroller = \"tdilc\"\n"

@@ -69,10 +69,11 @@ void TuneSettings::validate() const {
   require(std::isfinite(max_transient) && (max_transient == 0.0 || max_transient >= 1.0),
           "--max-transient ", max_transient,
           ": expected 0 (none) or a factor >= 1 (worst trial <= F x the first trial)");
-  require(expand_rounds >= 0 && expand_rounds <= 20, "--expand-rounds ", expand_rounds,
+  // Library settings without a command-line option: the message names the field.
+  require(expand_rounds >= 0 && expand_rounds <= 20, "TuneSettings::expand_rounds ", expand_rounds,
           ": expected 0..20");
-  require(std::isfinite(expand_factor) && expand_factor > 1.0, "--expand-factor ", expand_factor,
-          ": expected > 1");
+  require(std::isfinite(expand_factor) && expand_factor > 1.0, "TuneSettings::expand_factor ",
+          expand_factor, ": expected > 1");
   for (double n : objective_noise_um)
     require(std::isfinite(n) && n >= 0.0, "objective noise ", n, ": expected >= 0 [µm]");
   require(robust_plants >= 1 && robust_plants <= 1000, "--robust-plants ", robust_plants,

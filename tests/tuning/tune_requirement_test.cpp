@@ -105,7 +105,7 @@ TEST_CASE("tune's --require and --max-transient bad values are one line",
                                                   "factor >= 1"));
   s.max_transient = 0.0;
   s.expand_factor = 1.0;
-  CHECK_THROWS_WITH(s.validate(), Catch::Contains("--expand-factor 1: expected > 1"));
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("TuneSettings::expand_factor 1: expected > 1"));
 }
 
 TEST_CASE("a tune on a noisy stage never reports the converged error below its noise floor",

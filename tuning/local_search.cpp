@@ -73,14 +73,8 @@ class GradientLocal {
           }
         },
         this, std::vector<double>(ConstraintValues::kCount, 1e-9));
-    double f = 0.0;
-    try {
-      opt.optimize(x, f);
-    } catch (const nlopt::forced_stop&) {
-    } catch (const nlopt::roundoff_limited&) {
-    } catch (const std::exception& ex) {
-      if (error_.empty()) error_ = std::string("local search: ") + ex.what();
-    }
+    const std::string e = run_nlopt(opt, x);
+    if (error_.empty()) error_ = e;
     return error_;
   }
 
@@ -263,6 +257,18 @@ class GradientLocal {
 };
 
 }  // namespace
+
+std::string run_nlopt(nlopt::opt& opt, std::vector<double>& x) {
+  double f = 0.0;
+  try {
+    opt.optimize(x, f);
+  } catch (const nlopt::forced_stop&) {
+  } catch (const nlopt::roundoff_limited&) {
+  } catch (const std::exception& ex) {
+    return std::string("local search: ") + ex.what();
+  }
+  return "";
+}
 
 bool gradient_local_applies(const Evaluator& ev, const ParameterSpace& space,
                             const TuneCandidate& base, std::string* why) {

@@ -21,7 +21,16 @@
 #include "pdilc/tuning/evaluator.hpp"
 #include "pdilc/tuning/parameter_space.hpp"
 
+namespace nlopt {
+class opt;
+}
+
 namespace pdilc {
+
+// Runs `opt` from `x` (updated in place). A forced stop (the budget) or NLopt's roundoff limit
+// ends a local run normally; any other NLopt error is returned as "local search: <what>",
+// else "". Both local methods (this file's and COBYLA in search.cpp) end through it.
+std::string run_nlopt(nlopt::opt& opt, std::vector<double>& x);
 
 // What one local run costs, in evaluations of --max-evals: an evaluation with the objective's
 // gradient (the limit, its adjoint solves, the Ms gradients) costs kGradientCost (measured in

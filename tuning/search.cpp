@@ -313,14 +313,9 @@ class Search {
             result[i] = i < e.constraints.g.size() ? e.constraints.g[i] : 0.0;
         },
         &ctx, std::vector<double>(ConstraintValues::kCount, 1e-9));
-    double f = 0.0;
-    try {
-      opt.optimize(x, f);
-    } catch (const nlopt::forced_stop&) {
-    } catch (const nlopt::roundoff_limited&) {
-    } catch (const std::exception& ex) {
+    if (const std::string e = run_nlopt(opt, x); !e.empty()) {
       std::lock_guard<std::mutex> lock(m_);
-      if (errors_.empty()) errors_ = std::string("local search: ") + ex.what();
+      if (errors_.empty()) errors_ = e;
     }
     (void)used;
   }

@@ -7,35 +7,13 @@
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/learning/q_filter.hpp"
+#include "tests/learning/q_filter_dense.hpp"
 
 using namespace pdilc;
+using pdilc::test::dense_of;
+using pdilc::test::reflect;
 
 namespace {
-
-Eigen::MatrixXd dense_of(const QFilter& q, std::size_t n, bool transpose, bool padded) {
-  Eigen::MatrixXd M(n, n);
-  std::vector<double> e(n, 0.0), col(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    e[j] = 1.0;
-    if (transpose)
-      padded ? q.apply_transpose_padded(e.data(), n, col.data())
-             : q.apply_transpose(e.data(), n, col.data());
-    else
-      padded ? q.apply_padded(e.data(), n, col.data()) : q.apply(e.data(), n, col.data());
-    for (std::size_t i = 0; i < n; ++i) M(i, j) = col[i];
-    e[j] = 0.0;
-  }
-  return M;
-}
-
-// Mirror reflection, written independently of QFilter::mirror_index.
-std::size_t reflect(long p, long n) {
-  while (p < 0 || p >= n) {
-    if (p < 0) p = -1 - p;
-    if (p >= n) p = 2 * n - 1 - p;
-  }
-  return static_cast<std::size_t>(p);
-}
 
 // C F^T F S from the causal filter's impulse response (unit DC gain).
 Eigen::MatrixXd unit_lowpass_matrix(const QFilter& q, std::size_t n) {

@@ -9,8 +9,11 @@
 #include <random>
 
 #include "pdilc/base/error.hpp"
+#include "tests/learning/q_filter_dense.hpp"
 
 using namespace pdilc;
+using pdilc::test::dense_of;
+using pdilc::test::reflect;
 
 namespace {
 
@@ -29,30 +32,6 @@ QFilter lowpass(int order, double fc, double fs) {
 double analytic_mag2(int n, double fc, double fs, double w) {
   const double ratio = std::tan(w / 2.0) / std::tan(kPi * fc / fs);
   return 1.0 / (1.0 + std::pow(ratio, 2.0 * n));
-}
-
-Eigen::MatrixXd dense_of(const QFilter& q, std::size_t n, bool transpose) {
-  Eigen::MatrixXd M(n, n);
-  std::vector<double> e(n, 0.0), col(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    e[j] = 1.0;
-    if (transpose)
-      q.apply_transpose(e.data(), n, col.data());
-    else
-      q.apply(e.data(), n, col.data());
-    for (std::size_t i = 0; i < n; ++i) M(i, j) = col[i];
-    e[j] = 0.0;
-  }
-  return M;
-}
-
-// Mirror reflection written independently of QFilter::mirror_index: fold back until inside.
-std::size_t reflect(long p, long n) {
-  while (p < 0 || p >= n) {
-    if (p < 0) p = -1 - p;
-    if (p >= n) p = 2 * n - 1 - p;
-  }
-  return static_cast<std::size_t>(p);
 }
 
 }  // namespace
@@ -287,8 +266,8 @@ TEST_CASE("The closed-form edges equal filtering the explicit padding", "[qfilte
             diff = std::max(diff, std::abs(a[i] - b[i]));
             diff_t = std::max(diff_t, std::abs(at[i] - bt[i]));
           }
-          INFO(s.to_string() << " designed for " << designed << ", n = " << n << ", P = "
-                             << q.edge_padding());
+          INFO(s.to_string() << " designed for " << designed << ", n = " << n
+                             << ", P = " << q.edge_padding());
           REQUIRE(diff <= 1e-10 * std::max(1.0, scale));
           REQUIRE(diff_t <= 1e-10 * std::max(1.0, scale));
         }

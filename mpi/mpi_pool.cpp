@@ -28,16 +28,6 @@ constexpr auto kPoll = std::chrono::microseconds(50);
 constexpr auto kIdlePoll = std::chrono::milliseconds(1);
 constexpr auto kBusyWindow = std::chrono::milliseconds(20);
 
-std::string receive_text(int source, int tag) {
-  MPI_Status st;
-  MPI_Probe(source, tag, MPI_COMM_WORLD, &st);
-  int n = 0;
-  MPI_Get_count(&st, MPI_CHAR, &n);
-  std::string s(static_cast<std::size_t>(n), '\0');
-  MPI_Recv(s.data(), n, MPI_CHAR, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  return s;
-}
-
 std::vector<double> receive_numbers(int source, int tag) {
   MPI_Status st;
   MPI_Probe(source, tag, MPI_COMM_WORLD, &st);
@@ -57,6 +47,16 @@ void send_numbers(const std::vector<double>& m, int dest, int tag) {
 }
 
 }  // namespace
+
+std::string receive_text(int source, int tag) {
+  MPI_Status st;
+  MPI_Probe(source, tag, MPI_COMM_WORLD, &st);
+  int n = 0;
+  MPI_Get_count(&st, MPI_CHAR, &n);
+  std::string s(static_cast<std::size_t>(n), '\0');
+  MPI_Recv(s.data(), n, MPI_CHAR, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return s;
+}
 
 bool launched_by_mpirun() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})

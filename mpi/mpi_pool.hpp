@@ -75,4 +75,8 @@ class MpiEvaluationPool final : public EvaluationPool {
 // the search would have caught it on a thread.
 void serve_evaluations(const MpiSession& session, const TuneRequest& request);
 
+// A text message of any length from `source` with `tag` (probe, size, receive), on
+// MPI_COMM_WORLD.
+std::string receive_text(int source, int tag);
+
 }  // namespace pdilc

@@ -10,6 +10,7 @@
 
 #include "pdilc/base/error.hpp"
 #include "pdilc/mpi/evaluation_wire.hpp"
+#include "pdilc/mpi/mpi_pool.hpp"
 
 namespace pdilc {
 namespace {
@@ -51,13 +52,7 @@ RankedTune run_tune_on_ranks(const MpiSession& session,
                MPI_COMM_WORLD);
     if (rank != 0) return {};
     if (failed == 0) fail(error);
-    MPI_Status st;
-    MPI_Probe(failed, kSetupError, MPI_COMM_WORLD, &st);
-    int n = 0;
-    MPI_Get_count(&st, MPI_CHAR, &n);
-    std::string text(static_cast<std::size_t>(n), '\0');
-    MPI_Recv(text.data(), n, MPI_CHAR, failed, kSetupError, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    fail("MPI rank ", failed, ": ", text);
+    fail("MPI rank ", failed, ": ", receive_text(failed, kSetupError));
   }
   if (differs >= 0) {
     if (rank != 0) return {};
